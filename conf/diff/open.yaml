@@ -1,0 +1,2 @@
+# Open (bevel-gear) differential: no locking torque, equal torque to both wheels.
+kind: open

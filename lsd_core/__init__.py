@@ -1,0 +1,8 @@
+"""lsd_core: the physics of the lsd-study tool (numpy and scipy only, no file output)."""
+
+from lsd_core.differential import Differential, LockingTable, PlateParams, ViscousParams
+from lsd_core.params import ParameterError
+from lsd_core.tyre import MagicFormula, TirFileError, TyreForces
+
+__all__ = ["Differential", "LockingTable", "MagicFormula", "ParameterError", "PlateParams",
+           "TirFileError", "TyreForces", "ViscousParams"]

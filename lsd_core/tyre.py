@@ -1,0 +1,497 @@
+"""Pacejka Magic Formula tyre (MF 5.2 and MF 6.1, steady state), read from TNO .tir files.
+
+Sources
+-------
+- [P06] H. B. Pacejka, *Tire and Vehicle Dynamics*, 2nd ed., 2006, Sec. 4.3.2 (eqs. 4.E1-4.E78);
+  the MF 5.2 / PAC2002 form of the camber terms (gamma_x,y,z = gamma * LGAX,Y,Z).
+- [P12] H. B. Pacejka, *Tire and Vehicle Dynamics*, 3rd ed., 2012, Sec. 4.3.2, and Besselink,
+  Schmeitz, Pacejka, "An improved Magic Formula/Swift tyre model that can handle inflation
+  pressure changes", VSD 48 (2010): the MF 6.1 form (gamma* = sin(gamma), pressure terms,
+  PKY4..7, PEY5, RBX3, RBY4, degressive friction scaling with A_mu = 10).
+
+Choices where implementations differ (documented, applied to both versions):
+- alpha* = tan(alpha) * sgn(Vcx)  [P06 4.E3]; kappa is used as given.
+- No turn slip: all zeta factors are 1.
+- Aligning moment: Mz = -t * (Fy - SVyk) + Mzr + s * Fx  [P06 4.E71], the pneumatic trail and
+  residual moment carrying cos(alpha); the combined-slip equivalent slips of [P06 4.E77-78].
+- Slip inputs are not clipped to the file's KPUMIN/ALPMIN ranges; Fz <= 0 (wheel off the
+  ground) gives zero force and moment.
+
+Axis system: ISO-W (TYDEX W-axis), as the .tir coefficients assume: x forward along the
+wheel heading, y to the left, z up; kappa > 0 when driving; alpha > 0 when the contact patch
+slides to the left, so a positive slip angle gives a negative (rightward) Fy.
+
+The force functions take plain floats or numpy arrays and a :data:`MFCoefficients` tuple of
+floats, so the vehicle's hot loop can call them without creating objects.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+# --------------------------------------------------------------------------------------------
+# Coefficients
+# --------------------------------------------------------------------------------------------
+
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(text.split())
+
+
+#: Coefficients both versions use; a .tir file without one of them is rejected.
+_COMMON_KEYS = _names(
+    "FNOMIN UNLOADED_RADIUS LONGVL VXLOW "
+    "PCX1 PDX1 PDX2 PDX3 PEX1 PEX2 PEX3 PEX4 PKX1 PKX2 PKX3 PHX1 PHX2 PVX1 PVX2 "
+    "RBX1 RBX2 RCX1 REX1 REX2 RHX1 "
+    "PCY1 PDY1 PDY2 PDY3 PEY1 PEY2 PEY3 PEY4 PKY1 PKY2 PKY3 PHY1 PHY2 PVY1 PVY2 PVY3 PVY4 "
+    "RBY1 RBY2 RBY3 RCY1 REY1 REY2 RHY1 RHY2 RVY1 RVY2 RVY3 RVY4 RVY5 RVY6 "
+    "QBZ1 QBZ2 QBZ3 QBZ4 QBZ5 QBZ9 QBZ10 QCZ1 QDZ1 QDZ2 QDZ3 QDZ4 QDZ6 QDZ7 QDZ8 QDZ9 "
+    "QEZ1 QEZ2 QEZ3 QEZ4 QEZ5 QHZ1 QHZ2 QHZ3 QHZ4 SSZ1 SSZ2 SSZ3 SSZ4")
+#: Coefficients only MF 5.2 uses.
+_MF52_KEYS = _names("PHY3")
+#: Coefficients only MF 6.1 uses.
+_MF61_KEYS = _names(
+    "NOMPRES INFLPRES PPX1 PPX2 PPX3 PPX4 PKY4 PKY5 PKY6 PKY7 PEY5 PPY1 PPY2 PPY3 PPY4 PPY5 "
+    "RBX3 RBY4 QBZ6 QDZ10 QDZ11 PPZ1 PPZ2")
+#: Scaling factors: 1 when a file leaves them out (the TNO default), LMUV 0.
+_SCALING_KEYS = _names(
+    "LFZO LCX LMUX LEX LKX LHX LVX LCY LMUY LEY LKY LHY LVY LTR LRES LXAL LYKA LVYKA LS "
+    "LKYC LKZC LMUV LGAX LGAY LGAZ")
+#: Coefficients MF 6.1 added that older MF 6.1 writers sometimes omit; 0 when absent.
+_OPTIONAL_ZERO_KEYS = _names("QBZ6")
+
+_FIELDS = ("MF61", *dict.fromkeys(_COMMON_KEYS + _MF52_KEYS + _MF61_KEYS + _SCALING_KEYS))
+
+#: Named tuple of floats holding every coefficient the formulas use (field ``MF61`` is 1.0 for
+#: MF 6.1 and 0.0 for MF 5.2). Attribute names are the .tir key names.
+MFCoefficients = NamedTuple("MFCoefficients", [(name, float) for name in _FIELDS])
+
+_FITTYP_VERSIONS = {6: 0.0, 21: 0.0, 61: 1.0}
+_SI_UNITS = {"LENGTH": "meter", "FORCE": "newton", "ANGLE": "radians", "MASS": "kg",
+             "TIME": "second"}
+_EPS = 1e-9  # [P12] epsilon guarding divisions by stiffness-like quantities
+
+
+class TirFileError(ValueError):
+    """A .tir file that cannot be used; the message names the file, line and key."""
+
+
+class TyreForces(NamedTuple):
+    """Tyre forces and aligning moment in the ISO-W axis system."""
+
+    fx: np.ndarray  #: longitudinal force, N
+    fy: np.ndarray  #: lateral force, N
+    mz: np.ndarray  #: aligning moment, N m
+
+
+# --------------------------------------------------------------------------------------------
+# .tir reader
+# --------------------------------------------------------------------------------------------
+
+_SECTION = re.compile(r"^\[([A-Za-z0-9_]+)\]$")
+_ASSIGN = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)$")
+
+
+def read_tir(path: str | Path) -> tuple[dict[str, float | str], dict[str, int]]:
+    """Read a TNO .tir property file into ``{KEY: value}`` and ``{KEY: line number}``.
+
+    Handles ``[SECTION]`` headers, ``$`` comments (whole-line and trailing), ``!`` comment
+    lines, single-quoted strings and CRLF line ends. Tabular sections (e.g. ``[SHAPE]`` rows in
+    braces) are skipped. A key repeated with a different value outside ``[UNITS]`` is an error
+    (``MASS`` appears in both ``[UNITS]`` and ``[INERTIA]``; units are kept apart).
+    """
+    path = Path(path)
+    values: dict[str, float | str] = {}
+    lines: dict[str, int] = {}
+    section = ""
+    with path.open("r", encoding="latin-1", newline=None) as handle:
+        for number, raw in enumerate(handle, start=1):
+            text = raw.strip()
+            if not text or text[0] in "$!":
+                continue
+            match = _SECTION.match(text)
+            if match:
+                section = match.group(1).upper()
+                continue
+            match = _ASSIGN.match(text)
+            if match is None:
+                if text[0] == "{" or section == "SHAPE" or _is_number_row(text):
+                    continue
+                raise TirFileError(f"{path}:{number}: cannot parse line {text!r}")
+            key, value = match.group(1).upper(), _strip_value(match.group(2))
+            if section == "UNITS":
+                key = f"UNITS.{key}"
+            parsed: float | str
+            if value.startswith("'"):
+                parsed = value.strip("'")
+            else:
+                try:
+                    parsed = float(value)
+                except ValueError:
+                    raise TirFileError(
+                        f"{path}:{number}: {key}: non-numeric value {value!r}") from None
+            if key in values and values[key] != parsed:
+                raise TirFileError(
+                    f"{path}:{number}: {key}: {parsed!r} contradicts {values[key]!r} "
+                    f"on line {lines[key]}")
+            values.setdefault(key, parsed)
+            lines.setdefault(key, number)
+    return values, lines
+
+
+def _strip_value(text: str) -> str:
+    """Value part of ``KEY = value  $ comment``, quotes kept for strings."""
+    text = text.strip()
+    if text.startswith("'"):
+        end = text.find("'", 1)
+        return text[: end + 1] if end > 0 else text
+    for mark in "$!":
+        text = text.split(mark, 1)[0]
+    return text.strip()
+
+
+def _is_number_row(text: str) -> bool:
+    try:
+        [float(item) for item in text.split()]
+    except ValueError:
+        return False
+    return True
+
+
+def coefficients_from_tir(path: str | Path) -> MFCoefficients:
+    """Build :data:`MFCoefficients` from a .tir file, checking FITTYP, units and every key."""
+    values, lines = read_tir(path)
+    fittyp = values.get("FITTYP")
+    if fittyp is None:
+        raise TirFileError(f"{path}: missing key FITTYP in [MODEL]")
+    if fittyp not in _FITTYP_VERSIONS:
+        raise TirFileError(
+            f"{path}:{lines['FITTYP']}: FITTYP={fittyp:g}: unsupported; supported are "
+            "6 and 21 (MF 5.2) and 61 (MF 6.1)")
+    for name, unit in _SI_UNITS.items():
+        given = values.get(f"UNITS.{name}", unit)
+        if str(given).lower() != unit:
+            raise TirFileError(
+                f"{path}:{lines[f'UNITS.{name}']}: {name}={given!r}: only SI units "
+                f"({unit!r}) are supported")
+    mf61 = _FITTYP_VERSIONS[int(fittyp)]
+    required = _COMMON_KEYS + (_MF61_KEYS if mf61 else _MF52_KEYS)
+    coeffs: dict[str, float] = {name: 0.0 for name in _FIELDS}
+    coeffs.update({name: 1.0 for name in _SCALING_KEYS})
+    coeffs["LMUV"] = 0.0
+    coeffs["MF61"] = mf61
+    for name in required + _SCALING_KEYS + _OPTIONAL_ZERO_KEYS:
+        if name not in values:
+            if name in required and name not in _OPTIONAL_ZERO_KEYS:
+                raise TirFileError(f"{path}: missing key {name}")
+            continue
+        value = values[name]
+        if not isinstance(value, float):
+            raise TirFileError(f"{path}:{lines[name]}: {name}: non-numeric value {value!r}")
+        coeffs[name] = value
+    for name in ("FNOMIN", "UNLOADED_RADIUS", "LONGVL", "VXLOW", "PCX1", "PCY1", "QCZ1",
+                 "LFZO"):
+        if not coeffs[name] > 0.0 and not (name == "QCZ1" and coeffs["QBZ1"] == 0.0):
+            raise TirFileError(f"{path}:{lines.get(name, '?')}: {name}={coeffs[name]:g}: "
+                               "must be > 0")
+    if mf61 and not coeffs["NOMPRES"] > 0.0:
+        raise TirFileError(f"{path}: NOMPRES={coeffs['NOMPRES']:g}: must be > 0")
+    return MFCoefficients(**coeffs)
+
+
+# --------------------------------------------------------------------------------------------
+# Magic Formula equations
+# --------------------------------------------------------------------------------------------
+
+
+def _sdiv(num, den):
+    """num / (den + eps * sgn(den)), the [P12] guard against a zero denominator."""
+    return num / (den + _EPS * np.where(den >= 0.0, 1.0, -1.0))
+
+
+def _sgn(x):
+    """Sign with sgn(0) = +1, as the MF's sgn() terms need a definite value at zero slip."""
+    return np.where(x >= 0.0, 1.0, -1.0)
+
+
+def magic_formula(x, b, c, d, e):
+    """The Magic Formula y = D sin(C atan(B x - E (B x - atan(B x)))) [P06 eq. 4.49]."""
+    bx = b * x
+    return d * np.sin(c * np.arctan(bx - e * (bx - np.arctan(bx))))
+
+
+def _weighting(x, shift, b, c, e):
+    """Combined-slip weighting G = cos(C atan(B xs - E(B xs - atan(B xs)))) / G0 [P06 4.E52]."""
+    def shape(arg):
+        bx = b * arg
+        return np.cos(c * np.arctan(bx - e * (bx - np.arctan(bx))))
+    return shape(x + shift) / shape(shift)
+
+
+def _camber(p: MFCoefficients, gamma):
+    """Camber as each formula group uses it: (gamma_x, gamma_y, gamma_z).
+
+    MF 6.1: gamma_x = gamma and gamma_y = gamma_z = sin(gamma) [P12]; MF 5.2:
+    gamma_{x,y,z} = gamma * LGA{X,Y,Z} [P06, PAC2002].
+    """
+    if p.MF61:
+        gs = np.sin(gamma)
+        return gamma, gs, gs
+    return gamma * p.LGAX, gamma * p.LGAY, gamma * p.LGAZ
+
+
+def _friction_scaling(p: MFCoefficients, slip_speed_mps):
+    """(LMUX*, LMUY*, LMUX', LMUY'): speed-dependent and degressive friction scaling.
+
+    MF 6.1 [P12 4.E7-4.E8]: lambda* = lambda / (1 + LMUV Vs / V0), lambda' = A lambda* /
+    (1 + (A - 1) lambda*) with A = 10. MF 5.2 [PAC2002]: lambda* = lambda' = lambda.
+    """
+    if not p.MF61:
+        return p.LMUX, p.LMUY, p.LMUX, p.LMUY
+    speed_factor = 1.0 + p.LMUV * slip_speed_mps / p.LONGVL
+    lmux = p.LMUX / speed_factor
+    lmuy = p.LMUY / speed_factor
+    a_mu = 10.0
+    return (lmux, lmuy, a_mu * lmux / (1.0 + (a_mu - 1.0) * lmux),
+            a_mu * lmuy / (1.0 + (a_mu - 1.0) * lmuy))
+
+
+def _longitudinal_pure(p: MFCoefficients, fz, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p):
+    """Pure-slip Fx0 and its parts (Bx, Cx, Dx, Ex, SHx, Kx) [P06 4.E9-4.E18, P12 4.E9-E18]."""
+    shx = (p.PHX1 + p.PHX2 * dfz) * p.LHX
+    svx = fz * (p.PVX1 + p.PVX2 * dfz) * p.LVX * lmux_p
+    kappa_x = kappa + shx
+    cx = p.PCX1 * p.LCX
+    mux = ((p.PDX1 + p.PDX2 * dfz) * (1.0 + p.PPX3 * dpi + p.PPX4 * dpi**2)
+           * (1.0 - p.PDX3 * gamma_x**2) * lmux_s)
+    dx = mux * fz
+    ex = ((p.PEX1 + p.PEX2 * dfz + p.PEX3 * dfz**2) * (1.0 - p.PEX4 * _sgn(kappa_x)) * p.LEX)
+    ex = np.minimum(ex, 1.0)
+    kx = (fz * (p.PKX1 + p.PKX2 * dfz) * np.exp(p.PKX3 * dfz)
+          * (1.0 + p.PPX1 * dpi + p.PPX2 * dpi**2) * p.LKX)
+    bx = _sdiv(kx, cx * dx)
+    fx0 = magic_formula(kappa_x, bx, cx, dx, ex) + svx
+    return fx0, bx, cx, dx, ex, shx, kx
+
+
+def _lateral_pure(p: MFCoefficients, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
+    """Pure-slip Fy0 and its parts [P06 4.E19-4.E30 (MF 5.2), P12 4.E19-4.E30 (MF 6.1)].
+
+    Returns (fy0, by, cy, dy, muy, shy, svy, ky).
+    """
+    fz0 = p.FNOMIN * p.LFZO
+    cy = p.PCY1 * p.LCY
+    muy = ((p.PDY1 + p.PDY2 * dfz) * (1.0 + p.PPY3 * dpi + p.PPY4 * dpi**2)
+           * (1.0 - p.PDY3 * gamma_y**2) * lmuy_s)
+    dy = muy * fz
+    if p.MF61:
+        ky = (p.PKY1 * fz0 * (1.0 + p.PPY1 * dpi) * (1.0 - p.PKY3 * np.abs(gamma_y))
+              * np.sin(p.PKY4 * np.arctan(
+                  (fz / fz0) / ((p.PKY2 + p.PKY5 * gamma_y**2) * (1.0 + p.PPY2 * dpi))))
+              * p.LKY)
+        svy_g = fz * (p.PVY3 + p.PVY4 * dfz) * gamma_y * p.LKYC * lmuy_p
+        svy = fz * (p.PVY1 + p.PVY2 * dfz) * p.LVY * lmuy_p + svy_g
+        ky_g0 = fz * (p.PKY6 + p.PKY7 * dfz) * (1.0 + p.PPY5 * dpi) * p.LKYC
+        shy = (p.PHY1 + p.PHY2 * dfz) * p.LHY + _sdiv(ky_g0 * gamma_y - svy_g, ky)
+        camber_e = 1.0 + p.PEY5 * gamma_y**2
+    else:
+        ky = (p.PKY1 * fz0 * np.sin(2.0 * np.arctan(fz / (p.PKY2 * fz0)))
+              * (1.0 - p.PKY3 * np.abs(gamma_y)) * p.LKY)
+        svy = fz * (p.PVY1 + p.PVY2 * dfz + (p.PVY3 + p.PVY4 * dfz) * gamma_y) * p.LVY * lmuy_p
+        shy = (p.PHY1 + p.PHY2 * dfz) * p.LHY + p.PHY3 * gamma_y
+        camber_e = 1.0
+    alpha_y = alpha_s + shy
+    ey = ((p.PEY1 + p.PEY2 * dfz) * (camber_e - (p.PEY3 + p.PEY4 * gamma_y) * _sgn(alpha_y))
+          * p.LEY)
+    ey = np.minimum(ey, 1.0)
+    by = _sdiv(ky, cy * dy)
+    fy0 = magic_formula(alpha_y, by, cy, dy, ey) + svy
+    return fy0, by, cy, dy, muy, shy, svy, ky
+
+
+def mf_forces(p: MFCoefficients, fz_n, kappa, alpha_rad, gamma_rad=0.0, vx_mps=None):
+    """Steady-state combined-slip Fx, Fy (N) and Mz (N m) of the Magic Formula, ISO-W axes.
+
+    Pure slip [P06 4.E9-4.E30], combined slip by the weighting functions Gxa, Gyk and the
+    kappa-induced side force SVyk [P06 4.E50-4.E67; MF 6.1 RBX3, RBY4 terms from P12], aligning
+    moment [P06 4.E31-4.E49, 4.E71-4.E78]. Arguments broadcast; ``vx_mps`` (default LONGVL)
+    sets sgn(Vcx) and the slip speed of the LMUV term.
+    """
+    fz = np.maximum(np.asarray(fz_n, dtype=float), 0.0)
+    kappa = np.asarray(kappa, dtype=float)
+    alpha = np.asarray(alpha_rad, dtype=float)
+    gamma = np.asarray(gamma_rad, dtype=float)
+    vx = p.LONGVL if vx_mps is None else np.asarray(vx_mps, dtype=float)
+    fz0 = p.FNOMIN * p.LFZO
+    dfz = (fz - fz0) / fz0
+    dpi = (p.INFLPRES - p.NOMPRES) / p.NOMPRES if p.MF61 else 0.0
+    gamma_x, gamma_y, gamma_z = _camber(p, gamma)
+    tan_alpha = np.tan(alpha)
+    alpha_s = tan_alpha * _sgn(vx)
+    slip_speed = np.abs(vx) * np.sqrt(kappa**2 + tan_alpha**2)
+    lmux_s, lmuy_s, lmux_p, lmuy_p = _friction_scaling(p, slip_speed)
+
+    fx0, *_, kx = _longitudinal_pure(p, fz, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p)
+    fy0, by, cy, _, muy, shy, svy, ky = _lateral_pure(
+        p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p)
+
+    # Combined slip [P06 4.E50-4.E67]
+    bxa = (p.RBX1 + p.RBX3 * gamma_y**2) * np.cos(np.arctan(p.RBX2 * kappa)) * p.LXAL
+    gxa = _weighting(alpha_s, p.RHX1, bxa, p.RCX1, np.minimum(p.REX1 + p.REX2 * dfz, 1.0))
+    fx = gxa * fx0
+    byk = ((p.RBY1 + p.RBY4 * gamma_y**2) * np.cos(np.arctan(p.RBY2 * (alpha_s - p.RBY3)))
+           * p.LYKA)
+    shyk = p.RHY1 + p.RHY2 * dfz
+    gyk = _weighting(kappa, shyk, byk, p.RCY1, np.minimum(p.REY1 + p.REY2 * dfz, 1.0))
+    dvyk = (muy * fz * (p.RVY1 + p.RVY2 * dfz + p.RVY3 * gamma_y)
+            * np.cos(np.arctan(p.RVY4 * alpha_s)))
+    svyk = dvyk * np.sin(p.RVY5 * np.arctan(p.RVY6 * kappa)) * p.LVYKA
+    fy = gyk * fy0 + svyk
+
+    mz = _aligning_moment(p, fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy - svyk, fy,
+                          by, cy, shy, svy, ky, kx, lmuy_s, _sgn(vx))
+    lifted = fz <= 0.0
+    return TyreForces(np.where(lifted, 0.0, fx), np.where(lifted, 0.0, fy),
+                      np.where(lifted, 0.0, mz))
+
+
+def _aligning_moment(p, fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy_prime, fy,
+                     by, cy, shy, svy, ky, kx, lmuy_s, sgn_vx):
+    """Combined-slip aligning moment Mz = -t Fy' + Mzr + s Fx [P06 4.E31-4.E49, 4.E71-4.E78].
+
+    MF 6.1 camber terms (QBZ6, QDZ10, QDZ11, pressure PPZ1/PPZ2) follow [P12].
+    """
+    r0 = p.UNLOADED_RADIUS
+    fz0 = p.FNOMIN * p.LFZO
+    cos_a = np.cos(alpha)
+    sht = p.QHZ1 + p.QHZ2 * dfz + (p.QHZ3 + p.QHZ4 * dfz) * gamma_z
+    alpha_t = alpha_s + sht
+    ky_safe = ky + _EPS * _sgn(ky)
+    alpha_r = alpha_s + shy + svy / ky_safe
+    bt = ((p.QBZ1 + p.QBZ2 * dfz + p.QBZ3 * dfz**2)
+          * (1.0 + p.QBZ4 * gamma_z * (1.0 - p.MF61) + p.QBZ5 * np.abs(gamma_z)
+             + p.QBZ6 * gamma_z**2 * p.MF61)
+          * p.LKY / lmuy_s)
+    ct = p.QCZ1
+    dt = (fz * (r0 / fz0) * (p.QDZ1 + p.QDZ2 * dfz) * (1.0 - p.PPZ1 * dpi) * p.LTR * sgn_vx
+          * (1.0 + p.QDZ3 * (np.abs(gamma_z) if p.MF61 else gamma_z) + p.QDZ4 * gamma_z**2))
+    et = ((p.QEZ1 + p.QEZ2 * dfz + p.QEZ3 * dfz**2)
+          * (1.0 + (p.QEZ4 + p.QEZ5 * gamma_z) * (2.0 / math.pi) * np.arctan(bt * ct * alpha_t)))
+    et = np.minimum(et, 1.0)
+    br = p.QBZ9 * p.LKY / lmuy_s + p.QBZ10 * by * cy
+    dr = fz * r0 * ((p.QDZ6 + p.QDZ7 * dfz) * p.LRES
+                    + ((p.QDZ8 + p.QDZ9 * dfz) * (1.0 + p.PPZ2 * dpi)
+                       + (p.QDZ10 + p.QDZ11 * dfz) * np.abs(gamma_z) * p.MF61)
+                    * gamma_z * p.LKZC) * lmuy_s * sgn_vx
+    ratio = (kx / ky_safe) ** 2 * kappa**2
+    alpha_t_eq = np.sqrt(alpha_t**2 + ratio) * _sgn(alpha_t)
+    alpha_r_eq = np.sqrt(alpha_r**2 + ratio) * _sgn(alpha_r)
+    trail = np.cos(ct * np.arctan(bt * alpha_t_eq - et * (bt * alpha_t_eq
+                                                          - np.arctan(bt * alpha_t_eq))))
+    t = dt * trail * cos_a
+    mzr = dr * np.cos(np.arctan(br * alpha_r_eq)) * cos_a
+    s = r0 * (p.SSZ1 + p.SSZ2 * (fy / fz0) + (p.SSZ3 + p.SSZ4 * dfz) * gamma_z) * p.LS
+    return -t * fy_prime + mzr + s * fx
+
+
+def mf_peak_slip_ratio(p: MFCoefficients, fz_n, iterations: int = 30):
+    """Slip ratio of the pure-slip Fx0 peak in drive (kappa > 0), at zero camber.
+
+    The Magic Formula peaks where C atan(phi) = pi/2, i.e. phi = tan(pi / (2 C)) [P06 4.49];
+    phi(x) = (1 - E) x + E atan(x) with x = Bx (kappa + SHx) is solved by Newton's method
+    (phi is monotonic for E < 1). Requires Cx > 1 (a force peak exists).
+    """
+    fz = np.asarray(fz_n, dtype=float)
+    fz0 = p.FNOMIN * p.LFZO
+    dfz = (fz - fz0) / fz0
+    dpi = (p.INFLPRES - p.NOMPRES) / p.NOMPRES if p.MF61 else 0.0
+    lmux_s, _, lmux_p, _ = _friction_scaling(p, 0.0)
+    _, bx, cx, _, _, shx, _ = _longitudinal_pure(p, fz, dfz, dpi, 1.0, 0.0, lmux_s, lmux_p)
+    if cx <= 1.0:
+        raise ValueError(f"PCX1*LCX={cx:g}: the Fx curve has no peak (needs > 1)")
+    ex = np.minimum((p.PEX1 + p.PEX2 * dfz + p.PEX3 * dfz**2) * (1.0 - p.PEX4) * p.LEX, 1.0)
+    target = math.tan(math.pi / (2.0 * cx))
+    x = np.full_like(fz, target)
+    for _ in range(iterations):
+        x = x - ((1.0 - ex) * x + ex * np.arctan(x) - target) / (1.0 - ex + ex / (1.0 + x * x))
+    return x / bx - shx
+
+
+def slip_quantities(vcx_mps, vcy_mps, omega_radps, radius_m, vx_low_mps):
+    """Longitudinal slip ratio and slip angle (rad) of a wheel from its centre velocity.
+
+    ISO-W [P06 Sec. 2.2]: kappa = (omega R - Vcx) / |Vcx|, tan(alpha) = Vcy / |Vcx|, with |Vcx|
+    replaced by max(|Vcx|, vx_low) so both stay finite at and near standstill (the .tir file's
+    VXLOW). Below vx_low the slip is a regularised value, not a physical one.
+    """
+    vx_abs = np.maximum(np.abs(vcx_mps), vx_low_mps)
+    kappa = (omega_radps * radius_m - vcx_mps) / vx_abs
+    alpha = np.arctan(vcy_mps / vx_abs)
+    return kappa, alpha
+
+
+# --------------------------------------------------------------------------------------------
+# Public object
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MagicFormula:
+    """A Magic Formula tyre: the coefficients of one .tir file, with optional scaling overrides.
+
+    ``forces`` and ``peak_slip_ratio`` are thin wrappers over :func:`mf_forces` and
+    :func:`mf_peak_slip_ratio`; the vehicle's hot loop calls those with ``coefficients``.
+    """
+
+    coefficients: MFCoefficients
+    source: str = ""
+
+    @classmethod
+    def from_tir(cls, path: str | Path, **scaling: float) -> MagicFormula:
+        """Read ``path``; keyword arguments override scaling factors, e.g. ``LMUY=1.33``."""
+        tyre = cls(coefficients_from_tir(path), str(path))
+        return tyre.scaled(**scaling) if scaling else tyre
+
+    def scaled(self, **scaling: float) -> MagicFormula:
+        """A copy with the given scaling factors (``LMUX``, ``LMUY``, ...) replaced."""
+        for name, value in scaling.items():
+            if name not in _SCALING_KEYS:
+                raise ValueError(f"tyre.scaling.{name}: unknown scaling factor; known are "
+                                 + ", ".join(_SCALING_KEYS))
+            low_open = name != "LMUV"
+            if not (math.isfinite(value) and (value > 0 if low_open else value >= 0)):
+                raise ValueError(f"tyre.scaling.{name}={value!r}: must be "
+                                 f"{'> 0' if low_open else '>= 0'}")
+        return MagicFormula(self.coefficients._replace(**scaling), self.source)
+
+    @property
+    def unloaded_radius_m(self) -> float:
+        return self.coefficients.UNLOADED_RADIUS
+
+    @property
+    def vx_low_mps(self) -> float:
+        return self.coefficients.VXLOW
+
+    def forces(self, fz, kappa, alpha, gamma=0.0, vx=None) -> TyreForces:
+        """Fx, Fy (N), Mz (N m), ISO-W, for load ``fz`` (N), slip ratio, slip and camber (rad)."""
+        return mf_forces(self.coefficients, fz, kappa, alpha, gamma, vx)
+
+    def peak_slip_ratio(self, fz) -> np.ndarray:
+        """Slip ratio at which the pure-slip drive force peaks, at load ``fz`` (N)."""
+        return mf_peak_slip_ratio(self.coefficients, fz)
+
+    def peak_friction(self, fz) -> tuple[np.ndarray, np.ndarray]:
+        """Pure-slip peak friction coefficients (mu_x, mu_y) = (Dx/Fz, |Dy|/Fz) at load fz (N)."""
+        p = self.coefficients
+        fz = np.asarray(fz, dtype=float)
+        dfz = (fz - p.FNOMIN * p.LFZO) / (p.FNOMIN * p.LFZO)
+        dpi = (p.INFLPRES - p.NOMPRES) / p.NOMPRES if p.MF61 else 0.0
+        lmux_s, lmuy_s, lmux_p, lmuy_p = _friction_scaling(p, 0.0)
+        dx = _longitudinal_pure(p, fz, dfz, dpi, 0.0, 0.0, lmux_s, lmux_p)[3]
+        dy = _lateral_pure(p, fz, dfz, dpi, 0.0, 0.0, lmuy_s, lmuy_p)[3]
+        return dx / fz, np.abs(dy) / fz

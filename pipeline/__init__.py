@@ -1,0 +1,1 @@
+"""lsd-study pipeline: configuration to lsd_core objects, studies, storage and reports."""

@@ -1,0 +1,223 @@
+"""Magic Formula tyre: hand-computed points, limits, symmetry, combined slip, peak slip, slip."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lsd_core.tyre import MagicFormula, slip_quantities
+
+TIR = Path(__file__).resolve().parent.parent / "conf" / "tyre" / "tir"
+DEVBOT = TIR / "TUMFTM_OCD_DevBot_MF52.tir"
+BOOK = TIR / "Pacejka2006_205_60R15_MF61.tir"
+
+
+@pytest.fixture(scope="module")
+def devbot() -> MagicFormula:
+    return MagicFormula.from_tir(DEVBOT)
+
+
+@pytest.fixture(scope="module")
+def book() -> MagicFormula:
+    return MagicFormula.from_tir(BOOK)
+
+
+def mf(x, b, c, d, e):
+    """The Magic Formula, written out for the hand checks."""
+    return d * math.sin(c * math.atan(b * x - e * (b * x - math.atan(b * x))))
+
+
+def test_devbot_pure_longitudinal_by_hand(devbot):
+    # Fz = FNOMIN = 3000 N -> dfz = 0; gamma = 0; alpha = 0 so Gxa = 1 (alpha_s = SHxa).
+    # SHx = PHX1 = 0, SVx = PVX1 = 0; Cx = 1.6; mu_x = PDX1 LMUX = 1.5 * 0.97 = 1.455
+    # Dx = 4365 N; Ex = PEX1 (1 - PEX4 sgn(kappa)) = 0.7 * 1.14 = 0.798 for kappa > 0
+    # Kx = Fz PKX1 = 3000 * 30.7 = 92100 N; Bx = Kx / (Cx Dx) = 92100 / 6984
+    bx, cx, dx = 92100.0 / 6984.0, 1.6, 4365.0
+    assert devbot.forces(3000.0, 0.1, 0.0).fx == pytest.approx(mf(0.1, bx, cx, dx, 0.798),
+                                                                rel=1e-12)
+    # braking: Ex = 0.7 * (1 + PEX4) = 0.7 * 0.86 = 0.602
+    assert devbot.forces(3000.0, -0.05, 0.0).fx == pytest.approx(
+        mf(-0.05, bx, cx, dx, 0.602), rel=1e-12)
+
+
+def test_devbot_pure_lateral_by_hand(devbot):
+    # Fz = 3000 N, kappa = 0 so Gyk = 1 (kappa_s = SHyk) and SVyk = 0 (sin(RVY5 atan(0))).
+    # alpha* = tan(0.05); SHy = PHY1 = 0.003; alpha_y = tan(0.05) + 0.003 > 0
+    # Cy = 1.5; mu_y = PDY1 LMUY = 1.2 * 0.97 = 1.164; Dy = 3492 N
+    # Ey = PEY1 (1 - PEY3 sgn) = 0.1 * 0.95 = 0.095
+    # Ky = PKY1 Fz0 sin(2 atan(Fz / (PKY2 Fz0))) = -75.5 * 3000 * sin(2 atan(1 / 4.65))
+    # SVy = Fz PVY1 LVY LMUY = 3000 * 0.04 * 0.97 = 116.4 N
+    ky = -75.5 * 3000.0 * math.sin(2.0 * math.atan(1.0 / 4.65))
+    by = ky / (1.5 * 3492.0)
+    alpha_y = math.tan(0.05) + 0.003
+    expected = mf(alpha_y, by, 1.5, 3492.0, 0.095) + 116.4
+    assert devbot.forces(3000.0, 0.0, 0.05).fy == pytest.approx(expected, rel=1e-12)
+    assert expected < 0.0  # ISO-W: positive slip angle, force to the right
+
+
+def test_book_mf61_pure_lateral_by_hand(book):
+    # Fz = FNOMIN = 4000 N, gamma = 0, kappa = 0 (Gyk = 1, SVyk = 0), alpha = 0.05 rad.
+    # MF 6.1: Ky = PKY1 Fz0 sin(PKY4 atan(1 / PKY2)) = -14.95 * 4000 * sin(2 atan(1 / 2.13))
+    # SHy = PHY1 = 0.003 (camber terms vanish); mu_y = PDY1 = -0.99; Dy = -3960 N; Cy = 1.193
+    # Ey = PEY1 (1 - PEY3 sgn) = -1.003 * (1 + 0.083) = -1.086249
+    # SVy = Fz PVY1 LMUY' with LMUY' = 10 * 1 / (1 + 9 * 1) = 1: 4000 * 0.045 = 180 N
+    ky = -14.95 * 4000.0 * math.sin(2.0 * math.atan(1.0 / 2.13))
+    by = ky / (1.193 * -3960.0)
+    alpha_y = math.tan(0.05) + 0.003
+    expected = mf(alpha_y, by, 1.193, -3960.0, -1.003 * 1.083) + 180.0
+    assert book.forces(4000.0, 0.0, 0.05).fy == pytest.approx(expected, rel=1e-12)
+
+
+def test_book_mf61_aligning_moment_by_hand(book):
+    # Fz = 4000 N (dfz = 0), alpha = 0.05, kappa = 0, gamma = 0: the equivalent slips are the
+    # plain ones. Pneumatic trail: SHt = QHZ1 = 0.007, alpha_t = tan(0.05) + 0.007,
+    # Bt = QBZ1 = 8.964, Ct = QCZ1 = 1.18, Dt = Fz (R0 / Fz0) QDZ1 = 0.313 * 0.1 = 0.0313 m,
+    # Et = QEZ1 (1 + QEZ4 (2/pi) atan(Bt Ct alpha_t)).
+    # Residual: alpha_r = alpha* + SHy + SVy / Ky, Br = QBZ9 = 18.47 (QBZ10 = 0),
+    # Dr = Fz R0 QDZ6 = 4000 * 0.313 * (-0.008) = -10.016 N m.
+    # Moment arm of Fx: s = R0 (SSZ1 + SSZ2 Fy / Fz0).
+    alpha = 0.05
+    ta = math.tan(alpha)
+    at = ta + 0.007
+    et = -1.609 * (1.0 + 0.174 * (2.0 / math.pi) * math.atan(8.964 * 1.18 * at))
+    bt_at = 8.964 * at
+    t = 0.0313 * math.cos(1.18 * math.atan(bt_at - et * (bt_at - math.atan(bt_at))))
+    t *= math.cos(alpha)
+    ky = -14.95 * 4000.0 * math.sin(2.0 * math.atan(1.0 / 2.13))
+    ar = ta + 0.003 + 180.0 / ky
+    mzr = -10.016 * math.cos(math.atan(18.47 * ar)) * math.cos(alpha)
+    forces = book.forces(4000.0, 0.0, alpha)
+    fx, fy = float(forces.fx), float(forces.fy)
+    s = 0.313 * (0.043 + 0.001 * fy / 4000.0)
+    assert forces.mz == pytest.approx(-t * fy + mzr + s * fx, rel=1e-12)
+    assert forces.mz > 0.0  # aligning: turns the wheel towards its direction of travel
+
+
+def test_mz_zero_without_coefficients(devbot):
+    assert np.all(devbot.forces(3000.0, np.linspace(-0.2, 0.2, 9), 0.1).mz == 0.0)
+
+
+@pytest.mark.parametrize("path", [DEVBOT, BOOK])
+def test_no_load_no_force(path):
+    tyre = MagicFormula.from_tir(path)
+    forces = tyre.forces(np.array([0.0, -100.0]), 0.1, 0.1)
+    assert np.all(forces.fx == 0) and np.all(forces.fy == 0) and np.all(forces.mz == 0)
+
+
+@pytest.mark.parametrize("path", [DEVBOT, BOOK])
+def test_broadcasting(path):
+    tyre = MagicFormula.from_tir(path)
+    fz = np.array([2000.0, 4000.0, 6000.0])[:, None, None]
+    kappa = np.linspace(-0.3, 0.3, 5)[None, :, None]
+    alpha = np.linspace(-0.2, 0.2, 7)[None, None, :]
+    forces = tyre.forces(fz, kappa, alpha, 0.02)
+    assert forces.fx.shape == forces.fy.shape == forces.mz.shape == (3, 5, 7)
+    scalar = tyre.forces(4000.0, kappa[0, 1, 0], alpha[0, 0, 3], 0.02)
+    assert forces.fx[1, 1, 3] == scalar.fx and forces.fy[1, 1, 3] == scalar.fy
+
+
+@pytest.mark.parametrize("path", [DEVBOT, BOOK])
+def test_signs_and_odd_symmetry(path):
+    """ISO-W: drive slip drives, braking slip brakes; side force opposes the slip angle.
+
+    Without the fitted offsets (SH, SV) the pure-slip curves are odd.
+    """
+    tyre = MagicFormula.from_tir(path)
+    fz = tyre.coefficients.FNOMIN
+    k = np.linspace(0.02, 0.5, 25)
+    assert np.all(tyre.forces(fz, k, 0.0).fx > 0) and np.all(tyre.forces(fz, -k, 0.0).fx < 0)
+    a = np.radians(np.linspace(2, 15, 14))
+    assert np.all(tyre.forces(fz, 0.0, a).fy < 0) and np.all(tyre.forces(fz, 0.0, -a).fy > 0)
+    zero = {n: 0.0 for n in ("PHY1", "PHY2", "PVY1", "PVY2", "PEY3", "RHY1", "RHY2", "RVY1",
+                            "RVY2", "RHX1", "PHX1", "PHX2")}
+    sym = MagicFormula(tyre.coefficients._replace(**zero))
+    fy = sym.forces(fz, 0.0, a).fy
+    np.testing.assert_allclose(sym.forces(fz, 0.0, -a).fy, -fy, rtol=1e-12)
+
+
+@pytest.mark.parametrize("path", [DEVBOT, BOOK])
+def test_combined_never_above_pure(path):
+    """|Fx| <= |Fx0| / Gxa0 and |Fy - SVyk| <= |Fy0| / Gyk0: the weights peak at the shift.
+
+    The weighting functions are normalised to 1 at zero slip; their largest value, 1/G0,
+    sits at slip = -shift (RHX1, RHY1), a fitted asymmetry of a few per cent at most.
+    """
+    tyre = MagicFormula.from_tir(path)
+    p = tyre.coefficients
+    fz = p.FNOMIN
+    kappa = np.linspace(-0.6, 0.6, 121)[:, None]
+    alpha = np.radians(np.linspace(-20, 20, 81))[None, :]
+    comb = tyre.forces(fz, kappa, alpha)
+    fx0 = tyre.forces(fz, kappa, 0.0).fx
+    fy0 = tyre.forces(fz, 0.0, alpha).fy
+    gxa0 = math.cos(p.RCX1 * math.atan(p.RBX1 * p.RHX1))
+    assert np.all(np.abs(comb.fx) <= np.abs(fx0) / gxa0 + 1e-9)
+    byk0 = p.RBY1 * np.cos(np.arctan(p.RBY2 * (np.tan(alpha) - p.RBY3)))
+    gyk0 = np.cos(p.RCY1 * np.arctan(byk0 * p.RHY1))
+    mu_y = tyre.peak_friction(fz)[1] * np.sign(p.PDY1)
+    svyk = (mu_y * fz * (p.RVY1) * np.cos(np.arctan(p.RVY4 * np.tan(alpha)))
+            * np.sin(p.RVY5 * np.arctan(p.RVY6 * kappa)))
+    assert np.all(np.abs(comb.fy - svyk) <= np.abs(fy0) / gyk0 + 1e-9)
+    # and at large combined slip the forces really fall
+    assert np.abs(tyre.forces(fz, 0.3, 0.15).fx) < 0.9 * np.abs(tyre.forces(fz, 0.3, 0.0).fx)
+
+
+@pytest.mark.parametrize("path", [DEVBOT, BOOK])
+def test_load_sensitivity(path):
+    """Peak friction falls with load (PDX2, PDY2 < 0); forces rise with load."""
+    tyre = MagicFormula.from_tir(path)
+    fz = np.array([1000.0, 3000.0, 6000.0])
+    mu_x, mu_y = tyre.peak_friction(fz)
+    assert np.all(np.diff(mu_x) < 0) and np.all(np.diff(mu_y) < 0)
+    peak_fx = tyre.forces(fz, tyre.peak_slip_ratio(fz), 0.0).fx
+    assert np.all(np.diff(peak_fx) > 0)
+
+
+@pytest.mark.parametrize("path", [DEVBOT, BOOK])
+def test_peak_slip_ratio_against_brute_force(path):
+    tyre = MagicFormula.from_tir(path)
+    kappa = np.linspace(0.0, 0.8, 160001)
+    for fz in (1500.0, 3000.0, 5000.0, 8000.0):
+        fx = tyre.forces(fz, kappa, 0.0).fx
+        brute = kappa[np.argmax(fx)]
+        assert tyre.peak_slip_ratio(fz) == pytest.approx(brute, abs=2e-5)
+        # peak force equals Dx + SVx
+        assert fx.max() == pytest.approx(tyre.peak_friction(fz)[0] * fz, rel=1e-6)
+
+
+def test_scaling_scales_friction(devbot):
+    # Pure-slip peak force is D = mu Fz with mu proportional to LMUX / LMUY (MF 5.2)
+    slick = devbot.scaled(LMUX=1.0667, LMUY=1.3333)
+    mu_x, mu_y = slick.peak_friction(3000.0)
+    assert mu_x == pytest.approx(1.5 * 1.0667) and mu_y == pytest.approx(1.2 * 1.3333)
+    assert devbot.coefficients.LMUY == 0.97  # the original is unchanged
+    with pytest.raises(ValueError, match=r"tyre.scaling.LMUZ: unknown scaling factor"):
+        devbot.scaled(LMUZ=1.0)
+    with pytest.raises(ValueError, match=r"tyre.scaling.LMUY=-1.0: must be > 0"):
+        devbot.scaled(LMUY=-1.0)
+
+
+@pytest.mark.parametrize("path", [DEVBOT, BOOK])
+def test_camber_changes_side_force_smoothly(path):
+    tyre = MagicFormula.from_tir(path)
+    fz = tyre.coefficients.FNOMIN
+    gammas = np.radians(np.linspace(-5, 5, 11))
+    fy = tyre.forces(fz, 0.0, 0.0, gammas).fy
+    assert np.all(np.isfinite(fy)) and np.ptp(fy) > 10.0  # camber thrust exists
+    assert np.all(np.abs(np.diff(fy, 2)) < np.ptp(fy))
+
+
+def test_slip_quantities_finite_at_and_near_standstill():
+    vx = np.array([0.0, 1e-6, -1e-6, 0.5, 20.0, -20.0])
+    kappa, alpha = slip_quantities(vx, 0.3, 2.0, 0.3, 1.0)
+    assert np.all(np.isfinite(kappa)) and np.all(np.isfinite(alpha))
+    # at 20 m/s: kappa = (2 * 0.3 - 20) / 20, tan(alpha) = 0.3 / 20
+    assert kappa[4] == pytest.approx((0.6 - 20.0) / 20.0)
+    assert alpha[4] == pytest.approx(math.atan(0.3 / 20.0))
+    # a free-rolling wheel has no slip; a sideways-moving contact has alpha > 0 (ISO-W)
+    k, a = slip_quantities(25.0, 0.0, 25.0 / 0.3, 0.3, 1.0)
+    assert k == pytest.approx(0.0, abs=1e-15) and a == 0.0
+    assert slip_quantities(25.0, 1.0, 0.0, 0.3, 1.0)[1] > 0
