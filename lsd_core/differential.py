@@ -40,6 +40,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from lsd_core.compiled import jit
 from lsd_core.params import ParameterError, check_count, check_fields
 
 RPM_PER_RADPS = 60.0 / (2.0 * math.pi)
@@ -303,21 +304,32 @@ class LockingTable:
     t_lock_nm: np.ndarray
     spool: bool = False
 
+    def __post_init__(self) -> None:
+        assert self.omega_d_radps[0] == 0.0 and self.t_lock_nm.shape == (
+            self.t_d_nm.size, self.omega_d_radps.size)
 
-def lookup_locking_torque_nm(table: LockingTable, t_d_nm: float, omega_d_radps: float) -> float:
-    """Bilinear interpolation of a :class:`LockingTable` at one point (scalar, hot-loop safe)."""
-    if table.spool:
-        return math.inf
-    t0, w0 = table.t_d_nm[0], table.omega_d_radps[0]
-    dt = table.t_d_nm[1] - t0
-    dw = table.omega_d_radps[1] - w0
-    nt, nw = table.t_lock_nm.shape
-    u = (t_d_nm - t0) / dt
-    v = (abs(omega_d_radps) - w0) / dw
+
+    def lookup(self, t_d_nm: float, omega_d_radps: float) -> float:
+        """T_lock at one point (inf for the spool), through :func:`lookup_locking_torque_nm`."""
+        if self.spool:
+            return math.inf
+        return lookup_locking_torque_nm(self.t_d_nm[0], self.t_d_nm[1] - self.t_d_nm[0],
+                                        self.omega_d_radps[1] - self.omega_d_radps[0],
+                                        self.t_lock_nm, t_d_nm, omega_d_radps)
+
+
+@jit
+def lookup_locking_torque_nm(t_d_start_nm: float, t_d_step_nm: float, omega_d_step_radps: float,
+                             t_lock_nm: np.ndarray, t_d_nm: float,
+                             omega_d_radps: float) -> float:
+    """Bilinear interpolation in a uniform table whose omega_d axis starts at 0 (hot loop)."""
+    nt, nw = t_lock_nm.shape
+    u = (t_d_nm - t_d_start_nm) / t_d_step_nm
+    v = abs(omega_d_radps) / omega_d_step_radps
     i = min(max(math.floor(u), 0), nt - 2)
     j = min(max(math.floor(v), 0), nw - 2)
     fu, fv = u - i, v - j
-    t = table.t_lock_nm
+    t = t_lock_nm
     return ((1.0 - fu) * ((1.0 - fv) * t[i, j] + fv * t[i, j + 1])
             + fu * ((1.0 - fv) * t[i + 1, j] + fv * t[i + 1, j + 1]))
 
@@ -390,6 +402,7 @@ class Differential:
 # --------------------------------------------------------------------------------------------
 
 
+@jit
 def differential_input_torque_nm(t_engine_nm: float, t_road_left_nm: float,
                                  t_road_right_nm: float, j_wheel_kgm2: float,
                                  j_input_kgm2: float) -> tuple[float, float]:
@@ -407,6 +420,7 @@ def differential_input_torque_nm(t_engine_nm: float, t_road_left_nm: float,
     return t_engine_nm - j_input_kgm2 * mean_acc, mean_acc
 
 
+@jit
 def bias_torque_nm(t_road_left_nm: float, t_road_right_nm: float, t_lock_nm: float,
                    mode: int) -> float:
     """Bias torque T_b = T_right - T_left for the current lock mode (see module docstring)."""
@@ -415,6 +429,7 @@ def bias_torque_nm(t_road_left_nm: float, t_road_right_nm: float, t_lock_nm: flo
     return mode * t_lock_nm
 
 
+@jit
 def wheel_accelerations_radps2(t_d_nm: float, mean_acc_radps2: float, t_road_left_nm: float,
                                t_road_right_nm: float, t_bias_nm: float, j_wheel_kgm2: float,
                                mode: int) -> tuple[float, float]:
@@ -429,6 +444,7 @@ def wheel_accelerations_radps2(t_d_nm: float, mean_acc_radps2: float, t_road_lef
             (0.5 * (t_d_nm + t_bias_nm) + t_road_right_nm) / j_wheel_kgm2)
 
 
+@jit
 def next_lock_mode(mode: int, omega_left_radps: float, omega_right_radps: float,
                    t_road_left_nm: float, t_road_right_nm: float,
                    t_lock_nm: float) -> tuple[int, float, float]:

@@ -21,8 +21,9 @@ Axis system: ISO-W (TYDEX W-axis), as the .tir coefficients assume: x forward al
 wheel heading, y to the left, z up; kappa > 0 when driving; alpha > 0 when the contact patch
 slides to the left, so a positive slip angle gives a negative (rightward) Fy.
 
-The force functions take plain floats or numpy arrays and a :data:`MFCoefficients` tuple of
-floats, so the vehicle's hot loop can call them without creating objects.
+The equations are scalar kernels compiled with numba (:mod:`lsd_core.compiled`), taking a
+:data:`MFCoefficients` tuple of floats, so the vehicle's hot loop calls them directly;
+:func:`mf_forces` and :class:`MagicFormula` apply the same kernels over numpy arrays.
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+
+from lsd_core.compiled import jit
 
 # --------------------------------------------------------------------------------------------
 # Coefficients
@@ -205,47 +208,56 @@ def coefficients_from_tir(path: str | Path) -> MFCoefficients:
 
 
 # --------------------------------------------------------------------------------------------
-# Magic Formula equations
+# Magic Formula equations (scalar kernels, compiled; vectorised wrappers further below)
 # --------------------------------------------------------------------------------------------
 
 
-def _sdiv(num, den):
-    """num / (den + eps * sgn(den)), the [P12] guard against a zero denominator."""
-    return num / (den + _EPS * np.where(den >= 0.0, 1.0, -1.0))
-
-
-def _sgn(x):
+@jit
+def _sgn(x: float) -> float:
     """Sign with sgn(0) = +1, as the MF's sgn() terms need a definite value at zero slip."""
-    return np.where(x >= 0.0, 1.0, -1.0)
+    return 1.0 if x >= 0.0 else -1.0
 
 
-def magic_formula(x, b, c, d, e):
+@jit
+def _sdiv(num: float, den: float) -> float:
+    """num / (den + eps * sgn(den)), the [P12] guard against a zero denominator."""
+    return num / (den + _EPS * _sgn(den))
+
+
+@jit
+def magic_formula(x: float, b: float, c: float, d: float, e: float) -> float:
     """The Magic Formula y = D sin(C atan(B x - E (B x - atan(B x)))) [P06 eq. 4.49]."""
     bx = b * x
-    return d * np.sin(c * np.arctan(bx - e * (bx - np.arctan(bx))))
+    return d * math.sin(c * math.atan(bx - e * (bx - math.atan(bx))))
 
 
-def _weighting(x, shift, b, c, e):
-    """Combined-slip weighting G = cos(C atan(B xs - E(B xs - atan(B xs)))) / G0 [P06 4.E52]."""
-    def shape(arg):
-        bx = b * arg
-        return np.cos(c * np.arctan(bx - e * (bx - np.arctan(bx))))
-    return shape(x + shift) / shape(shift)
+@jit
+def _weighting(x: float, shift: float, b: float, c: float, e: float) -> float:
+    """Combined-slip weighting G = cos(C atan(B xs - E(B xs - atan(B xs)))) / G0 [P06 4.E52].
+
+    xs = x + shift; G0 is the same expression at x = 0, so G(0) = 1.
+    """
+    bs = b * (x + shift)
+    b0 = b * shift
+    return (math.cos(c * math.atan(bs - e * (bs - math.atan(bs))))
+            / math.cos(c * math.atan(b0 - e * (b0 - math.atan(b0)))))
 
 
-def _camber(p: MFCoefficients, gamma):
+@jit
+def _camber(p, gamma: float) -> tuple[float, float, float]:
     """Camber as each formula group uses it: (gamma_x, gamma_y, gamma_z).
 
     MF 6.1: gamma_x = gamma and gamma_y = gamma_z = sin(gamma) [P12]; MF 5.2:
     gamma_{x,y,z} = gamma * LGA{X,Y,Z} [P06, PAC2002].
     """
     if p.MF61:
-        gs = np.sin(gamma)
+        gs = math.sin(gamma)
         return gamma, gs, gs
     return gamma * p.LGAX, gamma * p.LGAY, gamma * p.LGAZ
 
 
-def _friction_scaling(p: MFCoefficients, slip_speed_mps):
+@jit
+def _friction_scaling(p, slip_speed_mps: float) -> tuple[float, float, float, float]:
     """(LMUX*, LMUY*, LMUX', LMUY'): speed-dependent and degressive friction scaling.
 
     MF 6.1 [P12 4.E7-4.E8]: lambda* = lambda / (1 + LMUV Vs / V0), lambda' = A lambda* /
@@ -261,8 +273,18 @@ def _friction_scaling(p: MFCoefficients, slip_speed_mps):
             a_mu * lmuy / (1.0 + (a_mu - 1.0) * lmuy))
 
 
-def _longitudinal_pure(p: MFCoefficients, fz, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p):
-    """Pure-slip Fx0 and its parts (Bx, Cx, Dx, Ex, SHx, Kx) [P06 4.E9-4.E18, P12 4.E9-E18]."""
+@jit
+def _pressure(p) -> float:
+    """Normalised inflation pressure change dpi = (p - p0) / p0 (MF 6.1; 0 for MF 5.2)."""
+    return (p.INFLPRES - p.NOMPRES) / p.NOMPRES if p.MF61 else 0.0
+
+
+@jit
+def _longitudinal_pure(p, fz, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p):
+    """Pure-slip Fx0 and its parts [P06 4.E9-4.E18, P12 4.E9-4.E18].
+
+    Returns (fx0, bx, cx, dx, shx, kx).
+    """
     shx = (p.PHX1 + p.PHX2 * dfz) * p.LHX
     svx = fz * (p.PVX1 + p.PVX2 * dfz) * p.LVX * lmux_p
     kappa_x = kappa + shx
@@ -270,16 +292,16 @@ def _longitudinal_pure(p: MFCoefficients, fz, dfz, dpi, kappa, gamma_x, lmux_s, 
     mux = ((p.PDX1 + p.PDX2 * dfz) * (1.0 + p.PPX3 * dpi + p.PPX4 * dpi**2)
            * (1.0 - p.PDX3 * gamma_x**2) * lmux_s)
     dx = mux * fz
-    ex = ((p.PEX1 + p.PEX2 * dfz + p.PEX3 * dfz**2) * (1.0 - p.PEX4 * _sgn(kappa_x)) * p.LEX)
-    ex = np.minimum(ex, 1.0)
-    kx = (fz * (p.PKX1 + p.PKX2 * dfz) * np.exp(p.PKX3 * dfz)
+    ex = min((p.PEX1 + p.PEX2 * dfz + p.PEX3 * dfz**2) * (1.0 - p.PEX4 * _sgn(kappa_x))
+             * p.LEX, 1.0)
+    kx = (fz * (p.PKX1 + p.PKX2 * dfz) * math.exp(p.PKX3 * dfz)
           * (1.0 + p.PPX1 * dpi + p.PPX2 * dpi**2) * p.LKX)
     bx = _sdiv(kx, cx * dx)
-    fx0 = magic_formula(kappa_x, bx, cx, dx, ex) + svx
-    return fx0, bx, cx, dx, ex, shx, kx
+    return magic_formula(kappa_x, bx, cx, dx, ex) + svx, bx, cx, dx, shx, kx
 
 
-def _lateral_pure(p: MFCoefficients, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
+@jit
+def _lateral_pure(p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
     """Pure-slip Fy0 and its parts [P06 4.E19-4.E30 (MF 5.2), P12 4.E19-4.E30 (MF 6.1)].
 
     Returns (fy0, by, cy, dy, muy, shy, svy, ky).
@@ -290,8 +312,8 @@ def _lateral_pure(p: MFCoefficients, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmu
            * (1.0 - p.PDY3 * gamma_y**2) * lmuy_s)
     dy = muy * fz
     if p.MF61:
-        ky = (p.PKY1 * fz0 * (1.0 + p.PPY1 * dpi) * (1.0 - p.PKY3 * np.abs(gamma_y))
-              * np.sin(p.PKY4 * np.arctan(
+        ky = (p.PKY1 * fz0 * (1.0 + p.PPY1 * dpi) * (1.0 - p.PKY3 * abs(gamma_y))
+              * math.sin(p.PKY4 * math.atan(
                   (fz / fz0) / ((p.PKY2 + p.PKY5 * gamma_y**2) * (1.0 + p.PPY2 * dpi))))
               * p.LKY)
         svy_g = fz * (p.PVY3 + p.PVY4 * dfz) * gamma_y * p.LKYC * lmuy_p
@@ -300,66 +322,19 @@ def _lateral_pure(p: MFCoefficients, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmu
         shy = (p.PHY1 + p.PHY2 * dfz) * p.LHY + _sdiv(ky_g0 * gamma_y - svy_g, ky)
         camber_e = 1.0 + p.PEY5 * gamma_y**2
     else:
-        ky = (p.PKY1 * fz0 * np.sin(2.0 * np.arctan(fz / (p.PKY2 * fz0)))
-              * (1.0 - p.PKY3 * np.abs(gamma_y)) * p.LKY)
+        ky = (p.PKY1 * fz0 * math.sin(2.0 * math.atan(fz / (p.PKY2 * fz0)))
+              * (1.0 - p.PKY3 * abs(gamma_y)) * p.LKY)
         svy = fz * (p.PVY1 + p.PVY2 * dfz + (p.PVY3 + p.PVY4 * dfz) * gamma_y) * p.LVY * lmuy_p
         shy = (p.PHY1 + p.PHY2 * dfz) * p.LHY + p.PHY3 * gamma_y
         camber_e = 1.0
     alpha_y = alpha_s + shy
-    ey = ((p.PEY1 + p.PEY2 * dfz) * (camber_e - (p.PEY3 + p.PEY4 * gamma_y) * _sgn(alpha_y))
-          * p.LEY)
-    ey = np.minimum(ey, 1.0)
+    ey = min((p.PEY1 + p.PEY2 * dfz) * (camber_e - (p.PEY3 + p.PEY4 * gamma_y) * _sgn(alpha_y))
+             * p.LEY, 1.0)
     by = _sdiv(ky, cy * dy)
-    fy0 = magic_formula(alpha_y, by, cy, dy, ey) + svy
-    return fy0, by, cy, dy, muy, shy, svy, ky
+    return magic_formula(alpha_y, by, cy, dy, ey) + svy, by, cy, dy, muy, shy, svy, ky
 
 
-def mf_forces(p: MFCoefficients, fz_n, kappa, alpha_rad, gamma_rad=0.0, vx_mps=None):
-    """Steady-state combined-slip Fx, Fy (N) and Mz (N m) of the Magic Formula, ISO-W axes.
-
-    Pure slip [P06 4.E9-4.E30], combined slip by the weighting functions Gxa, Gyk and the
-    kappa-induced side force SVyk [P06 4.E50-4.E67; MF 6.1 RBX3, RBY4 terms from P12], aligning
-    moment [P06 4.E31-4.E49, 4.E71-4.E78]. Arguments broadcast; ``vx_mps`` (default LONGVL)
-    sets sgn(Vcx) and the slip speed of the LMUV term.
-    """
-    fz = np.maximum(np.asarray(fz_n, dtype=float), 0.0)
-    kappa = np.asarray(kappa, dtype=float)
-    alpha = np.asarray(alpha_rad, dtype=float)
-    gamma = np.asarray(gamma_rad, dtype=float)
-    vx = p.LONGVL if vx_mps is None else np.asarray(vx_mps, dtype=float)
-    fz0 = p.FNOMIN * p.LFZO
-    dfz = (fz - fz0) / fz0
-    dpi = (p.INFLPRES - p.NOMPRES) / p.NOMPRES if p.MF61 else 0.0
-    gamma_x, gamma_y, gamma_z = _camber(p, gamma)
-    tan_alpha = np.tan(alpha)
-    alpha_s = tan_alpha * _sgn(vx)
-    slip_speed = np.abs(vx) * np.sqrt(kappa**2 + tan_alpha**2)
-    lmux_s, lmuy_s, lmux_p, lmuy_p = _friction_scaling(p, slip_speed)
-
-    fx0, *_, kx = _longitudinal_pure(p, fz, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p)
-    fy0, by, cy, _, muy, shy, svy, ky = _lateral_pure(
-        p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p)
-
-    # Combined slip [P06 4.E50-4.E67]
-    bxa = (p.RBX1 + p.RBX3 * gamma_y**2) * np.cos(np.arctan(p.RBX2 * kappa)) * p.LXAL
-    gxa = _weighting(alpha_s, p.RHX1, bxa, p.RCX1, np.minimum(p.REX1 + p.REX2 * dfz, 1.0))
-    fx = gxa * fx0
-    byk = ((p.RBY1 + p.RBY4 * gamma_y**2) * np.cos(np.arctan(p.RBY2 * (alpha_s - p.RBY3)))
-           * p.LYKA)
-    shyk = p.RHY1 + p.RHY2 * dfz
-    gyk = _weighting(kappa, shyk, byk, p.RCY1, np.minimum(p.REY1 + p.REY2 * dfz, 1.0))
-    dvyk = (muy * fz * (p.RVY1 + p.RVY2 * dfz + p.RVY3 * gamma_y)
-            * np.cos(np.arctan(p.RVY4 * alpha_s)))
-    svyk = dvyk * np.sin(p.RVY5 * np.arctan(p.RVY6 * kappa)) * p.LVYKA
-    fy = gyk * fy0 + svyk
-
-    mz = _aligning_moment(p, fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy - svyk, fy,
-                          by, cy, shy, svy, ky, kx, lmuy_s, _sgn(vx))
-    lifted = fz <= 0.0
-    return TyreForces(np.where(lifted, 0.0, fx), np.where(lifted, 0.0, fy),
-                      np.where(lifted, 0.0, mz))
-
-
+@jit
 def _aligning_moment(p, fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy_prime, fy,
                      by, cy, shy, svy, ky, kx, lmuy_s, sgn_vx):
     """Combined-slip aligning moment Mz = -t Fy' + Mzr + s Fx [P06 4.E31-4.E49, 4.E71-4.E78].
@@ -368,71 +343,172 @@ def _aligning_moment(p, fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy_pri
     """
     r0 = p.UNLOADED_RADIUS
     fz0 = p.FNOMIN * p.LFZO
-    cos_a = np.cos(alpha)
-    sht = p.QHZ1 + p.QHZ2 * dfz + (p.QHZ3 + p.QHZ4 * dfz) * gamma_z
-    alpha_t = alpha_s + sht
+    cos_a = math.cos(alpha)
+    alpha_t = alpha_s + p.QHZ1 + p.QHZ2 * dfz + (p.QHZ3 + p.QHZ4 * dfz) * gamma_z
     ky_safe = ky + _EPS * _sgn(ky)
     alpha_r = alpha_s + shy + svy / ky_safe
-    bt = ((p.QBZ1 + p.QBZ2 * dfz + p.QBZ3 * dfz**2)
-          * (1.0 + p.QBZ4 * gamma_z * (1.0 - p.MF61) + p.QBZ5 * np.abs(gamma_z)
-             + p.QBZ6 * gamma_z**2 * p.MF61)
-          * p.LKY / lmuy_s)
+    if p.MF61:
+        camber_b = 1.0 + p.QBZ5 * abs(gamma_z) + p.QBZ6 * gamma_z**2
+        camber_d = 1.0 + p.QDZ3 * abs(gamma_z) + p.QDZ4 * gamma_z**2
+        camber_r = ((p.QDZ8 + p.QDZ9 * dfz) * (1.0 + p.PPZ2 * dpi)
+                    + (p.QDZ10 + p.QDZ11 * dfz) * abs(gamma_z)) * gamma_z
+    else:
+        camber_b = 1.0 + p.QBZ4 * gamma_z + p.QBZ5 * abs(gamma_z)
+        camber_d = 1.0 + p.QDZ3 * gamma_z + p.QDZ4 * gamma_z**2
+        camber_r = (p.QDZ8 + p.QDZ9 * dfz) * gamma_z
+    bt = (p.QBZ1 + p.QBZ2 * dfz + p.QBZ3 * dfz**2) * camber_b * p.LKY / lmuy_s
     ct = p.QCZ1
     dt = (fz * (r0 / fz0) * (p.QDZ1 + p.QDZ2 * dfz) * (1.0 - p.PPZ1 * dpi) * p.LTR * sgn_vx
-          * (1.0 + p.QDZ3 * (np.abs(gamma_z) if p.MF61 else gamma_z) + p.QDZ4 * gamma_z**2))
-    et = ((p.QEZ1 + p.QEZ2 * dfz + p.QEZ3 * dfz**2)
-          * (1.0 + (p.QEZ4 + p.QEZ5 * gamma_z) * (2.0 / math.pi) * np.arctan(bt * ct * alpha_t)))
-    et = np.minimum(et, 1.0)
+          * camber_d)
+    et = min((p.QEZ1 + p.QEZ2 * dfz + p.QEZ3 * dfz**2)
+             * (1.0 + (p.QEZ4 + p.QEZ5 * gamma_z) * (2.0 / math.pi)
+                * math.atan(bt * ct * alpha_t)), 1.0)
     br = p.QBZ9 * p.LKY / lmuy_s + p.QBZ10 * by * cy
-    dr = fz * r0 * ((p.QDZ6 + p.QDZ7 * dfz) * p.LRES
-                    + ((p.QDZ8 + p.QDZ9 * dfz) * (1.0 + p.PPZ2 * dpi)
-                       + (p.QDZ10 + p.QDZ11 * dfz) * np.abs(gamma_z) * p.MF61)
-                    * gamma_z * p.LKZC) * lmuy_s * sgn_vx
+    dr = fz * r0 * ((p.QDZ6 + p.QDZ7 * dfz) * p.LRES + camber_r * p.LKZC) * lmuy_s * sgn_vx
     ratio = (kx / ky_safe) ** 2 * kappa**2
-    alpha_t_eq = np.sqrt(alpha_t**2 + ratio) * _sgn(alpha_t)
-    alpha_r_eq = np.sqrt(alpha_r**2 + ratio) * _sgn(alpha_r)
-    trail = np.cos(ct * np.arctan(bt * alpha_t_eq - et * (bt * alpha_t_eq
-                                                          - np.arctan(bt * alpha_t_eq))))
-    t = dt * trail * cos_a
-    mzr = dr * np.cos(np.arctan(br * alpha_r_eq)) * cos_a
+    alpha_t_eq = math.sqrt(alpha_t**2 + ratio) * _sgn(alpha_t)
+    alpha_r_eq = math.sqrt(alpha_r**2 + ratio) * _sgn(alpha_r)
+    bta = bt * alpha_t_eq
+    t = dt * math.cos(ct * math.atan(bta - et * (bta - math.atan(bta)))) * cos_a
+    mzr = dr * math.cos(math.atan(br * alpha_r_eq)) * cos_a
     s = r0 * (p.SSZ1 + p.SSZ2 * (fy / fz0) + (p.SSZ3 + p.SSZ4 * dfz) * gamma_z) * p.LS
     return -t * fy_prime + mzr + s * fx
 
 
-def mf_peak_slip_ratio(p: MFCoefficients, fz_n, iterations: int = 30):
-    """Slip ratio of the pure-slip Fx0 peak in drive (kappa > 0), at zero camber.
+@jit
+def mf_forces_scalar(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: float,
+                     vx_mps: float) -> tuple[float, float, float]:
+    """Steady-state combined-slip (Fx, Fy, Mz) of the Magic Formula at one point, ISO-W axes.
+
+    Pure slip [P06 4.E9-4.E30]; combined slip by the weighting functions Gxa, Gyk and the
+    kappa-induced side force SVyk [P06 4.E50-4.E67, with the MF 6.1 RBX3 and RBY4 terms of
+    P12]; aligning moment [P06 4.E31-4.E49, 4.E71-4.E78]. ``vx_mps`` sets sgn(Vcx) and the
+    slip speed of the LMUV term. Fz <= 0 (wheel off the ground) gives zero.
+    """
+    if not fz_n > 0.0:
+        return 0.0, 0.0, 0.0
+    fz0 = p.FNOMIN * p.LFZO
+    dfz = (fz_n - fz0) / fz0
+    dpi = _pressure(p)
+    gamma_x, gamma_y, gamma_z = _camber(p, gamma_rad)
+    tan_alpha = math.tan(alpha_rad)
+    sgn_vx = _sgn(vx_mps)
+    alpha_s = tan_alpha * sgn_vx
+    slip_speed = abs(vx_mps) * math.sqrt(kappa**2 + tan_alpha**2)
+    lmux_s, lmuy_s, lmux_p, lmuy_p = _friction_scaling(p, slip_speed)
+    fx0, _, _, _, _, kx = _longitudinal_pure(p, fz_n, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p)
+    fy0, by, cy, _, muy, shy, svy, ky = _lateral_pure(p, fz_n, dfz, dpi, alpha_s, gamma_y,
+                                                      lmuy_s, lmuy_p)
+    # combined slip [P06 4.E50-4.E67]
+    bxa = (p.RBX1 + p.RBX3 * gamma_y**2) * math.cos(math.atan(p.RBX2 * kappa)) * p.LXAL
+    fx = _weighting(alpha_s, p.RHX1, bxa, p.RCX1, min(p.REX1 + p.REX2 * dfz, 1.0)) * fx0
+    byk = ((p.RBY1 + p.RBY4 * gamma_y**2) * math.cos(math.atan(p.RBY2 * (alpha_s - p.RBY3)))
+           * p.LYKA)
+    gyk = _weighting(kappa, p.RHY1 + p.RHY2 * dfz, byk, p.RCY1,
+                     min(p.REY1 + p.REY2 * dfz, 1.0))
+    dvyk = (muy * fz_n * (p.RVY1 + p.RVY2 * dfz + p.RVY3 * gamma_y)
+            * math.cos(math.atan(p.RVY4 * alpha_s)))
+    svyk = dvyk * math.sin(p.RVY5 * math.atan(p.RVY6 * kappa)) * p.LVYKA
+    fy = gyk * fy0 + svyk
+    mz = _aligning_moment(p, fz_n, dfz, dpi, alpha_rad, alpha_s, kappa, gamma_z, fx,
+                          fy - svyk, fy, by, cy, shy, svy, ky, kx, lmuy_s, sgn_vx)
+    return fx, fy, mz
+
+
+@jit
+def mounted_tyre_forces(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: float,
+                        vx_mps: float, mirrored: bool) -> tuple[float, float, float]:
+    """:func:`mf_forces_scalar` for a tyre mounted on either side of the car.
+
+    A .tir file describes the tyre on its TYRESIDE; on the other side the tyre is its mirror
+    image: Fy(alpha, gamma) = -Fy_file(-alpha, -gamma), Mz likewise, Fx unchanged (the usual
+    practice of MF tools), so fitted offsets (conicity, ply steer) mirror too and a car with
+    the same file on both sides is symmetric.
+    """
+    if mirrored:
+        fx, fy, mz = mf_forces_scalar(p, fz_n, kappa, -alpha_rad, -gamma_rad, vx_mps)
+        return fx, -fy, -mz
+    return mf_forces_scalar(p, fz_n, kappa, alpha_rad, gamma_rad, vx_mps)
+
+
+@jit
+def peak_slip_ratio_scalar(p, fz_n: float) -> float:
+    """Slip ratio of the pure-slip Fx0 peak in drive (kappa > 0), zero camber.
 
     The Magic Formula peaks where C atan(phi) = pi/2, i.e. phi = tan(pi / (2 C)) [P06 4.49];
     phi(x) = (1 - E) x + E atan(x) with x = Bx (kappa + SHx) is solved by Newton's method
-    (phi is monotonic for E < 1). Requires Cx > 1 (a force peak exists).
+    (monotonic for E < 1, so 30 iterations from x = phi converge to round-off).
+    Needs Cx > 1 (a force peak exists; checked when the file is read).
     """
-    fz = np.asarray(fz_n, dtype=float)
     fz0 = p.FNOMIN * p.LFZO
-    dfz = (fz - fz0) / fz0
-    dpi = (p.INFLPRES - p.NOMPRES) / p.NOMPRES if p.MF61 else 0.0
+    dfz = (fz_n - fz0) / fz0
     lmux_s, _, lmux_p, _ = _friction_scaling(p, 0.0)
-    _, bx, cx, _, _, shx, _ = _longitudinal_pure(p, fz, dfz, dpi, 1.0, 0.0, lmux_s, lmux_p)
-    if cx <= 1.0:
-        raise ValueError(f"PCX1*LCX={cx:g}: the Fx curve has no peak (needs > 1)")
-    ex = np.minimum((p.PEX1 + p.PEX2 * dfz + p.PEX3 * dfz**2) * (1.0 - p.PEX4) * p.LEX, 1.0)
+    _, bx, cx, _, shx, _ = _longitudinal_pure(p, fz_n, dfz, _pressure(p), 1.0, 0.0, lmux_s,
+                                              lmux_p)
+    ex = min((p.PEX1 + p.PEX2 * dfz + p.PEX3 * dfz**2) * (1.0 - p.PEX4) * p.LEX, 1.0)
     target = math.tan(math.pi / (2.0 * cx))
-    x = np.full_like(fz, target)
-    for _ in range(iterations):
-        x = x - ((1.0 - ex) * x + ex * np.arctan(x) - target) / (1.0 - ex + ex / (1.0 + x * x))
+    x = target
+    for _ in range(30):
+        x -= ((1.0 - ex) * x + ex * math.atan(x) - target) / (1.0 - ex + ex / (1.0 + x * x))
     return x / bx - shx
 
 
-def slip_quantities(vcx_mps, vcy_mps, omega_radps, radius_m, vx_low_mps):
+@jit
+def peak_friction_scalar(p, fz_n: float) -> tuple[float, float]:
+    """Pure-slip peak friction coefficients (mu_x, mu_y) = (Dx / Fz, |Dy| / Fz), zero camber."""
+    fz0 = p.FNOMIN * p.LFZO
+    dfz = (fz_n - fz0) / fz0
+    dpi = _pressure(p)
+    lmux_s, lmuy_s, lmux_p, lmuy_p = _friction_scaling(p, 0.0)
+    dx = _longitudinal_pure(p, fz_n, dfz, dpi, 0.0, 0.0, lmux_s, lmux_p)[3]
+    dy = _lateral_pure(p, fz_n, dfz, dpi, 0.0, 0.0, lmuy_s, lmuy_p)[3]
+    return dx / fz_n, abs(dy) / fz_n
+
+
+@jit
+def slip_quantities(vcx_mps: float, vcy_mps: float, omega_radps: float, radius_m: float,
+                    vx_low_mps: float) -> tuple[float, float]:
     """Longitudinal slip ratio and slip angle (rad) of a wheel from its centre velocity.
 
     ISO-W [P06 Sec. 2.2]: kappa = (omega R - Vcx) / |Vcx|, tan(alpha) = Vcy / |Vcx|, with |Vcx|
     replaced by max(|Vcx|, vx_low) so both stay finite at and near standstill (the .tir file's
     VXLOW). Below vx_low the slip is a regularised value, not a physical one.
     """
-    vx_abs = np.maximum(np.abs(vcx_mps), vx_low_mps)
-    kappa = (omega_radps * radius_m - vcx_mps) / vx_abs
-    alpha = np.arctan(vcy_mps / vx_abs)
-    return kappa, alpha
+    vx_abs = max(abs(vcx_mps), vx_low_mps)
+    return (omega_radps * radius_m - vcx_mps) / vx_abs, math.atan(vcy_mps / vx_abs)
+
+
+@jit
+def _forces_flat(p, fz, kappa, alpha, gamma, vx, fx, fy, mz):
+    for i in range(fz.size):
+        fx[i], fy[i], mz[i] = mf_forces_scalar(p, fz[i], kappa[i], alpha[i], gamma[i], vx[i])
+
+
+@jit
+def _peaks_flat(p, fz, kappa_peak, mu_x, mu_y):
+    for i in range(fz.size):
+        kappa_peak[i] = peak_slip_ratio_scalar(p, fz[i])
+        mu_x[i], mu_y[i] = peak_friction_scalar(p, fz[i])
+
+
+def mf_forces(p: MFCoefficients, fz_n, kappa, alpha_rad, gamma_rad=0.0,
+              vx_mps=None) -> TyreForces:
+    """:func:`mf_forces_scalar` over broadcast numpy arrays; ``vx_mps`` defaults to LONGVL."""
+    vx = p.LONGVL if vx_mps is None else vx_mps
+    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float)
+                                   for a in (fz_n, kappa, alpha_rad, gamma_rad, vx)))
+    flat = [np.ascontiguousarray(a).ravel() for a in arrays]
+    out = [np.empty(flat[0].size) for _ in range(3)]
+    _forces_flat(p, *flat, *out)
+    return TyreForces(*(o.reshape(arrays[0].shape) for o in out))
+
+
+def _peaks(p: MFCoefficients, fz_n) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    fz = np.asarray(fz_n, dtype=float)
+    flat = np.ascontiguousarray(fz).ravel()
+    out = [np.empty(flat.size) for _ in range(3)]
+    _peaks_flat(p, flat, *out)
+    return tuple(o.reshape(fz.shape) for o in out)
 
 
 # --------------------------------------------------------------------------------------------
@@ -450,6 +526,12 @@ class MagicFormula:
 
     coefficients: MFCoefficients
     source: str = ""
+
+    def __post_init__(self) -> None:
+        cx = self.coefficients.PCX1 * self.coefficients.LCX
+        if not cx > 1.0:
+            raise ValueError(f"{self.source or 'tyre'}: PCX1*LCX={cx:g}: must be > 1 (the Fx "
+                             "curve needs a peak for the throttle's slip saturation)")
 
     @classmethod
     def from_tir(cls, path: str | Path, **scaling: float) -> MagicFormula:
@@ -483,15 +565,8 @@ class MagicFormula:
 
     def peak_slip_ratio(self, fz) -> np.ndarray:
         """Slip ratio at which the pure-slip drive force peaks, at load ``fz`` (N)."""
-        return mf_peak_slip_ratio(self.coefficients, fz)
+        return _peaks(self.coefficients, fz)[0]
 
     def peak_friction(self, fz) -> tuple[np.ndarray, np.ndarray]:
         """Pure-slip peak friction coefficients (mu_x, mu_y) = (Dx/Fz, |Dy|/Fz) at load fz (N)."""
-        p = self.coefficients
-        fz = np.asarray(fz, dtype=float)
-        dfz = (fz - p.FNOMIN * p.LFZO) / (p.FNOMIN * p.LFZO)
-        dpi = (p.INFLPRES - p.NOMPRES) / p.NOMPRES if p.MF61 else 0.0
-        lmux_s, lmuy_s, lmux_p, lmuy_p = _friction_scaling(p, 0.0)
-        dx = _longitudinal_pure(p, fz, dfz, dpi, 0.0, 0.0, lmux_s, lmux_p)[3]
-        dy = _lateral_pure(p, fz, dfz, dpi, 0.0, 0.0, lmuy_s, lmuy_p)[3]
-        return dx / fz, np.abs(dy) / fz
+        return _peaks(self.coefficients, fz)[1:]

@@ -19,7 +19,6 @@ from lsd_core.differential import (
     clutch_mean_radius_m,
     cross_viscosity_m2ps,
     differential_input_torque_nm,
-    lookup_locking_torque_nm,
     next_lock_mode,
     plate_friction_coefficient,
     shear_thinning_vc_locking_torque_nm,
@@ -176,7 +175,7 @@ def test_table_matches_equations(kind):
     t_d = rng.uniform(-4000, 4000, 400)
     w = rng.uniform(-140, 140, 400)
     exact = diff.locking_torque_nm(t_d, w)
-    looked_up = np.array([lookup_locking_torque_nm(table, a, b) for a, b in zip(t_d, w,
+    looked_up = np.array([table.lookup(a, b) for a, b in zip(t_d, w,
                                                                                strict=True)])
     # Bilinear error: 0.5 % + 0.05 N m for the smooth parts (the Cross fluid's omega^1.6 rise
     # near zero speed is the worst there), plus, in the cell that holds the
@@ -189,14 +188,14 @@ def test_table_matches_equations(kind):
     assert np.all(np.abs(looked_up - exact) <= 0.005 * exact + 0.05 + kink)
     # on the grid nodes it is exact
     i, j = 37, 211
-    node = lookup_locking_torque_nm(table, table.t_d_nm[i], table.omega_d_radps[j])
+    node = table.lookup(table.t_d_nm[i], table.omega_d_radps[j])
     assert node == pytest.approx(table.t_lock_nm[i, j], rel=1e-12)
 
 
 def test_table_extrapolates_ramp_region_exactly():
     diff = Differential("plate", plate=PLATE)
     table = diff.table(t_d_max_nm=2000.0)
-    assert lookup_locking_torque_nm(table, 3000.0, 0.0) == pytest.approx(
+    assert table.lookup(3000.0, 0.0) == pytest.approx(
         3000.0 * K_DRIVE * 0.09 * 6 * R_M, rel=1e-9)
 
 
@@ -220,21 +219,21 @@ def run_axle(diff, mu_left, mu_right, t_engine, steps=4000, dt=2e-4, omega=None)
     if w_l == w_r:
         mode, _, _ = next_lock_mode(STUCK, w_l, w_r, road_torque(w_l, mu_left),
                                     road_torque(w_r, mu_right),
-                                    lookup_locking_torque_nm(table, t_engine, 0.0))
+                                    table.lookup(t_engine, 0.0))
     else:
         mode = LEFT_FASTER if w_l > w_r else RIGHT_FASTER
     log = []
     for _ in range(steps):
         tr_l, tr_r = road_torque(w_l, mu_left), road_torque(w_r, mu_right)
         t_d, mean_acc = differential_input_torque_nm(t_engine, tr_l, tr_r, J_WHEEL, J_INPUT)
-        t_lock = lookup_locking_torque_nm(table, t_d, w_l - w_r)
+        t_lock = table.lookup(t_d, w_l - w_r)
         t_b = bias_torque_nm(tr_l, tr_r, t_lock, mode)
         a_l, a_r = wheel_accelerations_radps2(t_d, mean_acc, tr_l, tr_r, t_b, J_WHEEL, mode)
         log.append((mode, w_l, w_r, t_d, t_lock, t_b))
         w_l, w_r = w_l + dt * a_l, w_r + dt * a_r
         mode, w_l, w_r = next_lock_mode(mode, w_l, w_r, road_torque(w_l, mu_left),
                                         road_torque(w_r, mu_right),
-                                        lookup_locking_torque_nm(table, t_d, w_l - w_r))
+                                        table.lookup(t_d, w_l - w_r))
     return np.array(log)
 
 

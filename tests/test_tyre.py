@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lsd_core.tyre import MagicFormula, slip_quantities
+from lsd_core.tyre import MagicFormula, mounted_tyre_forces, slip_quantities
 
 TIR = Path(__file__).resolve().parent.parent / "conf" / "tyre" / "tir"
 DEVBOT = TIR / "TUMFTM_OCD_DevBot_MF52.tir"
@@ -211,13 +211,29 @@ def test_camber_changes_side_force_smoothly(path):
 
 
 def test_slip_quantities_finite_at_and_near_standstill():
-    vx = np.array([0.0, 1e-6, -1e-6, 0.5, 20.0, -20.0])
-    kappa, alpha = slip_quantities(vx, 0.3, 2.0, 0.3, 1.0)
-    assert np.all(np.isfinite(kappa)) and np.all(np.isfinite(alpha))
+    for vx in (0.0, 1e-6, -1e-6, 0.5, -0.5):
+        kappa, alpha = slip_quantities(vx, 0.3, 2.0, 0.3, 1.0)
+        assert math.isfinite(kappa) and math.isfinite(alpha)
+        assert abs(kappa) <= 0.6 + 0.5  # bounded by (omega R + |vx|) / VXLOW
     # at 20 m/s: kappa = (2 * 0.3 - 20) / 20, tan(alpha) = 0.3 / 20
-    assert kappa[4] == pytest.approx((0.6 - 20.0) / 20.0)
-    assert alpha[4] == pytest.approx(math.atan(0.3 / 20.0))
+    kappa, alpha = slip_quantities(20.0, 0.3, 2.0, 0.3, 1.0)
+    assert kappa == pytest.approx((0.6 - 20.0) / 20.0)
+    assert alpha == pytest.approx(math.atan(0.3 / 20.0))
     # a free-rolling wheel has no slip; a sideways-moving contact has alpha > 0 (ISO-W)
     k, a = slip_quantities(25.0, 0.0, 25.0 / 0.3, 0.3, 1.0)
     assert k == pytest.approx(0.0, abs=1e-15) and a == 0.0
     assert slip_quantities(25.0, 1.0, 0.0, 0.3, 1.0)[1] > 0
+
+
+@pytest.mark.parametrize("path", [DEVBOT, BOOK])
+def test_mirrored_tyre_is_the_mirror_image(path):
+    p = MagicFormula.from_tir(path).coefficients
+    for kappa, alpha, gamma in ((0.05, 0.08, 0.02), (-0.1, -0.03, -0.01), (0.0, 0.0, 0.0)):
+        fx, fy, mz = mounted_tyre_forces(p, 3500.0, kappa, alpha, gamma, 20.0, False)
+        mfx, mfy, mfz = mounted_tyre_forces(p, 3500.0, kappa, -alpha, -gamma, 20.0, True)
+        assert (mfx, mfy, mfz) == (fx, -fy, -mz)
+
+
+def test_tyre_without_force_peak_is_rejected(devbot):
+    with pytest.raises(ValueError, match=r"PCX1\*LCX=0.96: must be > 1"):
+        devbot.scaled(LCX=0.6)
