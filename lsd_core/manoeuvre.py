@@ -1,0 +1,98 @@
+"""The paper's manoeuvres: the constant-velocity corner and the skid pan acceleration test.
+
+- Corner ([PAPER] Sec. 4.2): straight, bend, straight at a held target speed; the manoeuvre
+  time is the time from the path start to the path end, interpolated at the crossing. Default
+  geometry: 60 m straight, 90 degree right-hand bend of 50 m radius, 60 m straight (the path
+  length that Table 1's times imply).
+- Skid pan ([PAPER] Sec. 4.1): a 30 m radius right-hand circle, first at a steady speed, then
+  with a 0.2 g acceleration request (a target speed rising at 0.2 g); the test ends when the
+  path error exceeds 0.2 m or the speed can no longer follow the request; the lateral
+  acceleration limit is the highest lateral acceleration reached while on the path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+from lsd_core.params import ParameterError, check_fields
+from lsd_core.path import Path, circle_path, corner_path
+from lsd_core.vehicle import GRAVITY_MPS2
+
+KINDS = ("corner", "skidpan")
+
+
+@dataclass(frozen=True)
+class ManoeuvreParams:
+    """One manoeuvre; fields that a kind does not use are ignored by it (angles in degrees).
+
+    corner: speed_mps, entry_length_m, radius_m, turn_angle_deg, exit_length_m, direction,
+    max_path_error_m (beyond it the run fails). skidpan: radius_m, direction,
+    initial_speed_mps, hold_time_s, acceleration_request_g, path_error_limit_m (ends the
+    test), speed_shortfall_mps (a target speed this far above the speed ends the test).
+    """
+
+    kind: str = "corner"
+    speed_mps: float = 27.5
+    entry_length_m: float = 60.0
+    radius_m: float = 50.0
+    turn_angle_deg: float = 90.0
+    exit_length_m: float = 60.0
+    direction: int = -1
+    max_path_error_m: float = 2.0
+    initial_speed_mps: float = 10.0
+    hold_time_s: float = 4.0
+    acceleration_request_g: float = 0.2
+    path_error_limit_m: float = 0.2
+    speed_shortfall_mps: float = 1.0
+    laps: float = 10.0
+    time_limit_s: float = 60.0
+
+    prefix: ClassVar[str] = "manoeuvre"
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ParameterError(f"{self.prefix}.kind", self.kind,
+                                 "must be one of " + ", ".join(KINDS))
+        inf = math.inf
+        pos = (0.0, inf, True, False)
+        check_fields(self, self.prefix, {
+            "speed_mps": (*pos, "m/s"),
+            "entry_length_m": (*pos, "m"),
+            "radius_m": (*pos, "m"),
+            "turn_angle_deg": (0.0, 360.0, True, False, "degrees"),
+            "exit_length_m": (*pos, "m"),
+            "max_path_error_m": (*pos, "m"),
+            "initial_speed_mps": (*pos, "m/s"),
+            "hold_time_s": (0.0, inf, False, False, "s"),
+            "acceleration_request_g": (0.0, 2.0, True, False, "g"),
+            "path_error_limit_m": (*pos, "m"),
+            "speed_shortfall_mps": (*pos, "m/s"),
+            "laps": (*pos, ""),
+            "time_limit_s": (*pos, "s"),
+        })
+        if self.direction not in (-1, 1):
+            raise ParameterError(f"{self.prefix}.direction", self.direction,
+                                 "must be 1 (left) or -1 (right)")
+
+    @property
+    def is_corner(self) -> bool:
+        return self.kind == "corner"
+
+    def path(self) -> Path:
+        """The racing line of this manoeuvre."""
+        if self.is_corner:
+            return corner_path(self.entry_length_m, self.radius_m,
+                               math.radians(self.turn_angle_deg), self.exit_length_m,
+                               self.direction)
+        return circle_path(self.radius_m, self.direction, self.laps)
+
+    @property
+    def start_speed_mps(self) -> float:
+        return self.speed_mps if self.is_corner else self.initial_speed_mps
+
+    @property
+    def acceleration_request_mps2(self) -> float:
+        """Rate of rise of the target speed after the hold (0 for the corner)."""
+        return 0.0 if self.is_corner else self.acceleration_request_g * GRAVITY_MPS2

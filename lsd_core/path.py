@@ -1,0 +1,154 @@
+"""Arc-length parametrised racing lines made of straight and circular segments.
+
+A path is a chain of segments, each a straight (curvature 0) or an arc of constant signed
+curvature (1/m; > 0 turns left, as yaw in the ISO 8855 vehicle axes, x forward, y left, z up).
+Ground axes: X east, Y north, heading from X towards Y. Lateral error is positive when the
+point is to the left of the path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lsd_core.compiled import jit
+from lsd_core.params import check_number
+
+RIGHT, LEFT = -1, 1
+
+
+@dataclass(frozen=True)
+class Path:
+    """Segment arrays: start point, start heading, length, curvature and start distance."""
+
+    x0_m: np.ndarray
+    y0_m: np.ndarray
+    heading0_rad: np.ndarray
+    length_m: np.ndarray
+    curvature_1pm: np.ndarray
+    s0_m: np.ndarray
+
+    @property
+    def total_length_m(self) -> float:
+        return float(self.s0_m[-1] + self.length_m[-1])
+
+    @classmethod
+    def from_segments(cls, segments: list[tuple[float, float]], x_m: float = 0.0,
+                      y_m: float = 0.0, heading_rad: float = 0.0) -> Path:
+        """Chain ``(length_m, curvature_1pm)`` segments from a start pose."""
+        cols: list[list[float]] = [[], [], [], [], [], []]
+        s = 0.0
+        for length, curvature in segments:
+            for col, value in zip(cols, (x_m, y_m, heading_rad, length, curvature, s),
+                                  strict=True):
+                col.append(value)
+            x_m, y_m, heading_rad = segment_point(x_m, y_m, heading_rad, curvature, length)
+            s += length
+        return cls(*(np.array(c, dtype=float) for c in cols))
+
+    def point(self, s_m: float) -> tuple[float, float, float]:
+        """Ground position (m) and heading (rad) at distance ``s_m`` along the path."""
+        i = int(np.clip(np.searchsorted(self.s0_m, s_m, side="right") - 1, 0,
+                        self.s0_m.size - 1))
+        return segment_point(self.x0_m[i], self.y0_m[i], self.heading0_rad[i],
+                             self.curvature_1pm[i], s_m - self.s0_m[i])
+
+    def project(self, x_m: float, y_m: float, s_hint_m: float = 0.0) -> tuple[float, ...]:
+        """(s, lateral error, path heading, curvature) of the nearest path point."""
+        return project(self.x0_m, self.y0_m, self.heading0_rad, self.length_m,
+                       self.curvature_1pm, self.s0_m, x_m, y_m, s_hint_m)
+
+
+def corner_path(entry_length_m: float, radius_m: float, turn_angle_rad: float,
+                exit_length_m: float, direction: int) -> Path:
+    """Straight - arc - straight from the origin heading along X (the paper's 50 m bend)."""
+    check_number("manoeuvre.entry_length_m", entry_length_m, 0.0, low_open=True, unit="m")
+    check_number("manoeuvre.exit_length_m", exit_length_m, 0.0, low_open=True, unit="m")
+    check_number("manoeuvre.radius_m", radius_m, 0.0, low_open=True, unit="m")
+    check_number("manoeuvre.turn_angle_rad", turn_angle_rad, 0.0, 2.0 * math.pi, low_open=True,
+                 unit="rad")
+    _check_direction(direction)
+    return Path.from_segments([(entry_length_m, 0.0),
+                               (radius_m * turn_angle_rad, direction / radius_m),
+                               (exit_length_m, 0.0)])
+
+
+def circle_path(radius_m: float, direction: int, laps: float) -> Path:
+    """A circle of ``laps`` turns starting at the origin heading along X (the skid pan)."""
+    check_number("manoeuvre.radius_m", radius_m, 0.0, low_open=True, unit="m")
+    check_number("manoeuvre.laps", laps, 0.0, low_open=True)
+    _check_direction(direction)
+    return Path.from_segments([(2.0 * math.pi * radius_m * laps, direction / radius_m)])
+
+
+def _check_direction(direction: int) -> None:
+    if direction not in (LEFT, RIGHT):
+        raise ValueError(f"manoeuvre.direction={direction!r}: must be 1 (left) or -1 (right)")
+
+
+@jit
+def segment_point(x0: float, y0: float, heading0: float, curvature: float,
+                  u: float) -> tuple[float, float, float]:
+    """Position and heading a distance ``u`` along a segment (extrapolated beyond its ends)."""
+    if curvature == 0.0:
+        return x0 + u * math.cos(heading0), y0 + u * math.sin(heading0), heading0
+    heading = heading0 + curvature * u
+    inv = 1.0 / curvature
+    return (x0 + inv * (math.sin(heading) - math.sin(heading0)),
+            y0 - inv * (math.cos(heading) - math.cos(heading0)), heading)
+
+
+@jit
+def _project_segment(x0, y0, heading0, length, curvature, x, y, u_hint):
+    """(u, lateral error, heading) of the nearest point of the segment's line or circle.
+
+    On a circle the angle is unwrapped to the branch nearest ``u_hint`` (multi-lap arcs).
+    """
+    if curvature == 0.0:
+        c, s = math.cos(heading0), math.sin(heading0)
+        dx, dy = x - x0, y - y0
+        return dx * c + dy * s, -dx * s + dy * c, heading0
+    inv = 1.0 / curvature
+    cx, cy = x0 - inv * math.sin(heading0), y0 + inv * math.cos(heading0)
+    dx, dy = x - cx, y - cy
+    heading = math.atan2(dy, dx) + (0.5 * math.pi if curvature > 0.0 else -0.5 * math.pi)
+    turn = heading - heading0
+    hint_turn = curvature * u_hint
+    turn += 2.0 * math.pi * round((hint_turn - turn) / (2.0 * math.pi))
+    u = turn / curvature
+    lateral = (abs(inv) - math.hypot(dx, dy)) * (1.0 if curvature > 0.0 else -1.0)
+    return u, lateral, heading0 + turn
+
+
+@jit
+def project(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m, x_m: float, y_m: float,
+            s_hint_m: float) -> tuple[float, float, float, float]:
+    """Project a point on the path: (s, lateral error, path heading, path curvature).
+
+    Each segment's foot point is clamped to the segment (the first segment extends backwards
+    and the last one forwards, so s runs past both ends) and the nearest wins; where the foot
+    was clamped, the lateral error is the distance to that end point. ``s_hint`` (the last
+    known s) picks the lap on a circle and breaks ties.
+    """
+    n = s0_m.size
+    best_s, best_lat, best_head, best_curv = s_hint_m, 0.0, heading0_rad[0], curvature_1pm[0]
+    best_cost = math.inf
+    for i in range(n):
+        u, lateral, heading = _project_segment(x0_m[i], y0_m[i], heading0_rad[i], length_m[i],
+                                               curvature_1pm[i], x_m, y_m, s_hint_m - s0_m[i])
+        lo = -math.inf if i == 0 else 0.0
+        hi = math.inf if i == n - 1 else length_m[i]
+        if u < lo or u > hi:
+            u = min(max(u, lo), hi)
+            px, py, heading = segment_point(x0_m[i], y0_m[i], heading0_rad[i],
+                                            curvature_1pm[i], u)
+            distance = math.hypot(x_m - px, y_m - py)
+            lateral = distance if lateral >= 0.0 else -distance
+        cost = abs(lateral) + 1e-9 * abs(s0_m[i] + u - s_hint_m)
+        if cost < best_cost:
+            best_cost = cost
+            best_s, best_lat, best_head, best_curv = (s0_m[i] + u, lateral, heading,
+                                                      curvature_1pm[i])
+    return best_s, best_lat, best_head, best_curv

@@ -1,0 +1,403 @@
+"""8-DOF front-wheel-drive car: longitudinal, lateral, yaw and roll, and four wheel spins.
+
+Axes: ISO 8855 vehicle axes at the CG (x forward, y left, z up; yaw and roll positive by the
+right-hand rule, so a left turn has r > 0 and rolls the body right side down, phi > 0);
+ground axes X, Y with heading psi from X. Wheels are numbered FL, FR, RL, RR.
+
+Model (after the 8-DOF handling model of [PAPER] Sec. 3 and its ref. [12]):
+- Body: m (dvx/dt - vy r) = sum Fx - F_drag; m a_y - m_s h_s phi'' = sum Fy with
+  a_y = dvy/dt + vx r; (I_xx + m_s h_s^2) phi'' = m_s h_s a_y + m_s g h_s phi - K_phi phi -
+  C_phi phi' (sprung mass rolling about the roll axis; Gillespie, *Fundamentals of Vehicle
+  Dynamics*, Ch. 8); I_z dr/dt = sum of tyre force moments about the CG + sum Mz.
+- Loads: static axle loads from the CG position, aerodynamic downforce split front/rear,
+  longitudinal transfer (m a_x + F_drag) h / L, lateral transfer per axle from the roll
+  spring and damper (K_phi_i phi + C_phi_i phi') / t_i plus the roll-centre and unsprung parts
+  (m_s,i h_rc,i + m_u,i R) a_y / t_i (Milliken & Milliken, *Race Car Vehicle Dynamics*,
+  Ch. 18). The accelerations in the load transfer are first-order filtered states (time
+  constant ``load_transfer_time_constant_s``): this breaks the algebraic loop between loads
+  and tyre forces and stands for the pitch and heave dynamics the model leaves out.
+- Wheels: J_w domega/dt = T_drive - Fx R - T_rr; the front pair is driven through the
+  differential of :mod:`lsd_core.differential`, with the engine and gearbox inertia reflected
+  to its case; the rear wheels roll free. Rolling resistance T_rr = C_rr Fz R tanh(omega/1).
+- Engine: T = throttle T_full(n) + (1 - throttle) T_coast(n), linear in the rpm table; above
+  the table's last speed the full-load torque is zero (rev limiter). Closed throttle gives the
+  coast (engine braking) torque, so the coast ramp of a plate differential is exercised.
+- Tyres: :func:`lsd_core.tyre.mounted_tyre_forces`, slip from the wheel-centre velocities
+  (yaw rate, track, steer angle); both front wheels steer by the road wheel angle (parallel
+  steer); zero camber. Rolling radius = the tyre's unloaded radius.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from itertools import pairwise
+from typing import ClassVar, NamedTuple
+
+import numpy as np
+
+from lsd_core.compiled import jit
+from lsd_core.differential import (
+    bias_torque_nm,
+    differential_input_torque_nm,
+    lookup_locking_torque_nm,
+    wheel_accelerations_radps2,
+)
+from lsd_core.params import ParameterError, check_fields
+from lsd_core.tyre import mounted_tyre_forces, slip_quantities
+
+GRAVITY_MPS2 = 9.80665
+RADPS_PER_RPM = 2.0 * math.pi / 60.0
+
+# State vector layout
+X, Y, PSI, VX, VY, R, PHI, PHID, W_FL, W_FR, W_RL, W_RR, AXF, AYF, STEER = range(15)
+N_STATE = 15
+STATE_NAMES = ("x_m", "y_m", "heading_rad", "vx_mps", "vy_mps", "yaw_rate_radps", "roll_rad",
+               "roll_rate_radps", "wheel_speed_fl_radps", "wheel_speed_fr_radps",
+               "wheel_speed_rl_radps", "wheel_speed_rr_radps", "ax_filtered_mps2",
+               "ay_filtered_mps2", "road_wheel_angle_rad")
+
+# Auxiliary outputs of one derivative evaluation
+(A_KAPPA, A_ALPHA, A_FX, A_FY, A_FZ) = (0, 4, 8, 12, 16)  # four wheels each, FL FR RL RR
+A_TROAD = 20  # road torque on each wheel, -Fx R - T_rr, four wheels
+(A_TD, A_TLOCK, A_TBIAS, A_MDIFF, A_MTOTAL, A_AX, A_AY, A_ENGINE) = range(24, 32)
+N_AUX = 32
+
+
+class VehicleConstants(NamedTuple):
+    """The vehicle in SI units as the compiled derivative function reads it."""
+
+    mass_kg: float
+    sprung_mass_kg: float
+    unsprung_front_kg: float
+    unsprung_rear_kg: float
+    yaw_inertia_kgm2: float
+    roll_inertia_axis_kgm2: float
+    cg_to_front_m: float
+    cg_to_rear_m: float
+    wheelbase_m: float
+    cg_height_m: float
+    sprung_height_above_axis_m: float
+    track_front_m: float
+    track_rear_m: float
+    roll_stiffness_front: float
+    roll_stiffness_rear: float
+    roll_damping_front: float
+    roll_damping_rear: float
+    roll_centre_front_m: float
+    roll_centre_rear_m: float
+    half_rho_cda: float
+    half_rho_cla: float
+    downforce_front_fraction: float
+    wheel_inertia_kgm2: float
+    wheel_radius_m: float
+    rolling_resistance: float
+    engine_inertia_kgm2: float
+    driveline_efficiency: float
+    filter_time_constant_s: float
+    steer_time_constant_s: float
+    vx_low_mps: float
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """A front-wheel-drive saloon racing car (defaults: a plausible touring car).
+
+    Config units at the edge: engine speed in rpm. Every field is validated on creation.
+    """
+
+    mass_kg: float = 1150.0
+    weight_distribution_front: float = 0.60
+    wheelbase_m: float = 2.65
+    track_front_m: float = 1.60
+    track_rear_m: float = 1.58
+    cg_height_m: float = 0.45
+    yaw_inertia_kgm2: float = 1700.0
+    roll_inertia_kgm2: float = 400.0
+    unsprung_mass_front_kg: float = 90.0
+    unsprung_mass_rear_kg: float = 70.0
+    roll_stiffness_nmprad: float = 250000.0
+    roll_stiffness_front_fraction: float = 0.5
+    roll_damping_nmsprad: float = 11000.0
+    roll_centre_height_front_m: float = 0.05
+    roll_centre_height_rear_m: float = 0.10
+    air_density_kgpm3: float = 1.2
+    drag_area_m2: float = 0.70
+    lift_area_m2: float = 0.30
+    downforce_front_fraction: float = 0.45
+    wheel_inertia_kgm2: float = 1.0
+    rolling_resistance_coefficient: float = 0.012
+    engine_speed_rpm: tuple[float, ...] = (1000.0, 3000.0, 5000.0, 6500.0, 7500.0, 8500.0)
+    engine_full_load_torque_nm: tuple[float, ...] = (150.0, 230.0, 265.0, 270.0, 255.0, 225.0)
+    engine_coast_torque_nm: tuple[float, ...] = (-20.0, -25.0, -32.0, -38.0, -43.0, -48.0)
+    engine_inertia_kgm2: float = 0.15
+    gear_ratios: tuple[float, ...] = (2.6, 2.0, 1.65, 1.40, 1.22, 1.08)
+    final_drive_ratio: float = 4.2
+    driveline_efficiency: float = 0.95
+    load_transfer_time_constant_s: float = 0.02
+
+    prefix: ClassVar[str] = "vehicle"
+
+    def __post_init__(self) -> None:
+        inf = math.inf
+        pos = (0.0, inf, True, False)
+        check_fields(self, self.prefix, {
+            "mass_kg": (*pos, "kg"),
+            "weight_distribution_front": (0.0, 1.0, True, True, ""),
+            "wheelbase_m": (*pos, "m"),
+            "track_front_m": (*pos, "m"),
+            "track_rear_m": (*pos, "m"),
+            "cg_height_m": (*pos, "m"),
+            "yaw_inertia_kgm2": (*pos, "kg m^2"),
+            "roll_inertia_kgm2": (*pos, "kg m^2"),
+            "unsprung_mass_front_kg": (0.0, inf, False, False, "kg"),
+            "unsprung_mass_rear_kg": (0.0, inf, False, False, "kg"),
+            "roll_stiffness_nmprad": (*pos, "N m/rad"),
+            "roll_stiffness_front_fraction": (0.0, 1.0, False, False, ""),
+            "roll_damping_nmsprad": (0.0, inf, False, False, "N m s/rad"),
+            "roll_centre_height_front_m": (-inf, inf, False, False, "m"),
+            "roll_centre_height_rear_m": (-inf, inf, False, False, "m"),
+            "air_density_kgpm3": (0.0, inf, False, False, "kg/m^3"),
+            "drag_area_m2": (0.0, inf, False, False, "m^2"),
+            "lift_area_m2": (0.0, inf, False, False, "m^2"),
+            "downforce_front_fraction": (0.0, 1.0, False, False, ""),
+            "wheel_inertia_kgm2": (*pos, "kg m^2"),
+            "rolling_resistance_coefficient": (0.0, 0.1, False, False, ""),
+            "engine_inertia_kgm2": (0.0, inf, False, False, "kg m^2"),
+            "final_drive_ratio": (*pos, ""),
+            "driveline_efficiency": (0.0, 1.0, True, False, ""),
+            "load_transfer_time_constant_s": (*pos, "s"),
+        })
+        unsprung = self.unsprung_mass_front_kg + self.unsprung_mass_rear_kg
+        if unsprung >= self.mass_kg:
+            raise ParameterError(f"{self.prefix}.unsprung_mass_front_kg",
+                                 self.unsprung_mass_front_kg,
+                                 "front + rear unsprung mass must be below mass_kg="
+                                 f"{self.mass_kg:g}")
+        rpm = self._float_tuple("engine_speed_rpm", 0.0)
+        if any(b <= a for a, b in pairwise(rpm)) or len(rpm) < 2:
+            raise ParameterError(f"{self.prefix}.engine_speed_rpm", list(rpm),
+                                 "must be at least two increasing speeds")
+        for name in ("engine_full_load_torque_nm", "engine_coast_torque_nm"):
+            values = self._float_tuple(name, -math.inf)
+            if len(values) != len(rpm):
+                raise ParameterError(f"{self.prefix}.{name}", list(values),
+                                     f"must have one value per engine_speed_rpm ({len(rpm)})")
+        if any(v < 0 for v in self.engine_full_load_torque_nm):
+            raise ParameterError(f"{self.prefix}.engine_full_load_torque_nm",
+                                 list(self.engine_full_load_torque_nm), "must be >= 0 N m")
+        if any(v > 0 for v in self.engine_coast_torque_nm):
+            raise ParameterError(f"{self.prefix}.engine_coast_torque_nm",
+                                 list(self.engine_coast_torque_nm), "must be <= 0 N m")
+        gears = self._float_tuple("gear_ratios", 0.0)
+        if not gears or any(b >= a for a, b in pairwise(gears)):
+            raise ParameterError(f"{self.prefix}.gear_ratios", list(gears),
+                                 "must be positive and decreasing from first gear")
+
+    def _float_tuple(self, name: str, low: float) -> tuple[float, ...]:
+        values = getattr(self, name)
+        try:
+            values = tuple(float(v) for v in values)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{self.prefix}.{name}", values,
+                                 "must be a list of numbers") from None
+        if not all(math.isfinite(v) and v > low for v in values):
+            raise ParameterError(f"{self.prefix}.{name}", list(values),
+                                 f"must be finite numbers > {low:g}")
+        object.__setattr__(self, name, values)
+        return values
+
+    @property
+    def overall_ratios(self) -> np.ndarray:
+        """Engine-to-wheel ratio of each gear (gear ratio times final drive)."""
+        return np.array(self.gear_ratios) * self.final_drive_ratio
+
+    def constants(self, wheel_radius_m: float, vx_low_mps: float,
+                  steer_time_constant_s: float) -> VehicleConstants:
+        """The SI constants of the compiled model, derived from these parameters."""
+        m = self.mass_kg
+        unsprung = self.unsprung_mass_front_kg + self.unsprung_mass_rear_kg
+        sprung = m - unsprung
+        b = self.wheelbase_m * self.weight_distribution_front  # CG to rear axle
+        a = self.wheelbase_m - b
+        sprung_cg_height = (m * self.cg_height_m - unsprung * wheel_radius_m) / sprung
+        axis_height = (self.roll_centre_height_front_m
+                       + (self.roll_centre_height_rear_m - self.roll_centre_height_front_m)
+                       * a / self.wheelbase_m)
+        h_s = sprung_cg_height - axis_height
+        k_front = self.roll_stiffness_front_fraction
+        return VehicleConstants(
+            mass_kg=m, sprung_mass_kg=sprung, unsprung_front_kg=self.unsprung_mass_front_kg,
+            unsprung_rear_kg=self.unsprung_mass_rear_kg,
+            yaw_inertia_kgm2=self.yaw_inertia_kgm2,
+            roll_inertia_axis_kgm2=self.roll_inertia_kgm2 + sprung * h_s**2,
+            cg_to_front_m=a, cg_to_rear_m=b, wheelbase_m=self.wheelbase_m,
+            cg_height_m=self.cg_height_m, sprung_height_above_axis_m=h_s,
+            track_front_m=self.track_front_m, track_rear_m=self.track_rear_m,
+            roll_stiffness_front=k_front * self.roll_stiffness_nmprad,
+            roll_stiffness_rear=(1.0 - k_front) * self.roll_stiffness_nmprad,
+            roll_damping_front=k_front * self.roll_damping_nmsprad,
+            roll_damping_rear=(1.0 - k_front) * self.roll_damping_nmsprad,
+            roll_centre_front_m=self.roll_centre_height_front_m,
+            roll_centre_rear_m=self.roll_centre_height_rear_m,
+            half_rho_cda=0.5 * self.air_density_kgpm3 * self.drag_area_m2,
+            half_rho_cla=0.5 * self.air_density_kgpm3 * self.lift_area_m2,
+            downforce_front_fraction=self.downforce_front_fraction,
+            wheel_inertia_kgm2=self.wheel_inertia_kgm2, wheel_radius_m=wheel_radius_m,
+            rolling_resistance=self.rolling_resistance_coefficient,
+            engine_inertia_kgm2=self.engine_inertia_kgm2,
+            driveline_efficiency=self.driveline_efficiency,
+            filter_time_constant_s=self.load_transfer_time_constant_s,
+            steer_time_constant_s=steer_time_constant_s, vx_low_mps=vx_low_mps)
+
+    def engine_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(engine speed rad/s, full-load torque N m, coast torque N m) arrays."""
+        return (np.array(self.engine_speed_rpm) * RADPS_PER_RPM,
+                np.array(self.engine_full_load_torque_nm),
+                np.array(self.engine_coast_torque_nm))
+
+
+@jit
+def engine_torque_nm(engine_speed_radps: float, throttle: float, speed_table: np.ndarray,
+                     full_load_nm: np.ndarray, coast_nm: np.ndarray) -> float:
+    """Engine torque: throttle-weighted blend of the full-load and coast (motoring) curves.
+
+    Linear in the table; below its first speed the first values hold; above its last speed the
+    full-load torque is zero (rev limiter) while the coast torque holds its last value.
+    """
+    n = speed_table.size
+    w = engine_speed_radps
+    if w <= speed_table[0]:
+        full, coast = full_load_nm[0], coast_nm[0]
+    elif w >= speed_table[n - 1]:
+        full, coast = 0.0, coast_nm[n - 1]
+    else:
+        i = np.searchsorted(speed_table, w) - 1
+        f = (w - speed_table[i]) / (speed_table[i + 1] - speed_table[i])
+        full = full_load_nm[i] + f * (full_load_nm[i + 1] - full_load_nm[i])
+        coast = coast_nm[i] + f * (coast_nm[i + 1] - coast_nm[i])
+    return throttle * full + (1.0 - throttle) * coast
+
+
+@jit
+def static_loads_n(c: VehicleConstants, vx_mps: float) -> tuple[float, float]:
+    """Front and rear axle loads (N) at rest plus aerodynamic downforce at ``vx_mps``."""
+    down = c.half_rho_cla * vx_mps * vx_mps
+    weight = c.mass_kg * GRAVITY_MPS2
+    return (weight * c.cg_to_rear_m / c.wheelbase_m + c.downforce_front_fraction * down,
+            weight * c.cg_to_front_m / c.wheelbase_m
+            + (1.0 - c.downforce_front_fraction) * down)
+
+
+@jit
+def wheel_loads_n(c: VehicleConstants, state: np.ndarray, out: np.ndarray) -> None:
+    """Vertical loads of the four wheels (N, FL FR RL RR) into ``out`` (see module docstring)."""
+    vx = state[VX]
+    front, rear = static_loads_n(c, vx)
+    drag = c.half_rho_cda * vx * abs(vx)
+    transfer_long = (c.mass_kg * state[AXF] + drag) * c.cg_height_m / c.wheelbase_m
+    front -= transfer_long
+    rear += transfer_long
+    ay = state[AYF]
+    ms_front = c.sprung_mass_kg * c.cg_to_rear_m / c.wheelbase_m
+    ms_rear = c.sprung_mass_kg - ms_front
+    d_front = (c.roll_stiffness_front * state[PHI] + c.roll_damping_front * state[PHID]
+               + (ms_front * c.roll_centre_front_m + c.unsprung_front_kg * c.wheel_radius_m)
+               * ay) / c.track_front_m
+    d_rear = (c.roll_stiffness_rear * state[PHI] + c.roll_damping_rear * state[PHID]
+              + (ms_rear * c.roll_centre_rear_m + c.unsprung_rear_kg * c.wheel_radius_m)
+              * ay) / c.track_rear_m
+    out[0] = 0.5 * front - d_front
+    out[1] = 0.5 * front + d_front
+    out[2] = 0.5 * rear - d_rear
+    out[3] = 0.5 * rear + d_rear
+
+
+@jit
+def derivatives(c: VehicleConstants, tyre, state: np.ndarray, steer_cmd_rad: float,
+                throttle: float, overall_ratio: float, lock_mode: int, spool: bool,
+                table_start_nm: float, table_step_nm: float, table_step_radps: float,
+                table: np.ndarray, speed_table: np.ndarray, full_load_nm: np.ndarray,
+                coast_nm: np.ndarray, dstate: np.ndarray, aux: np.ndarray) -> None:
+    """State derivative of the 8-DOF car (and its aux outputs) for held driver inputs.
+
+    ``lock_mode`` is the differential's stick/slip mode, held over the step; ``spool`` marks
+    the locked differential. Writes ``dstate`` (length N_STATE) and ``aux`` (length N_AUX).
+    """
+    vx, vy, r, phi, phid = state[VX], state[VY], state[R], state[PHI], state[PHID]
+    delta = state[STEER]
+    a, b = c.cg_to_front_m, c.cg_to_rear_m
+    wheel_loads_n(c, state, aux[A_FZ:A_FZ + 4])
+    sum_fx = 0.0
+    sum_fy = 0.0
+    sum_mz = 0.0
+    for i in range(4):
+        front = i < 2
+        xi = a if front else -b
+        half_track = 0.5 * (c.track_front_m if front else c.track_rear_m)
+        yi = half_track if i % 2 == 0 else -half_track
+        di = delta if front else 0.0
+        cos_d, sin_d = math.cos(di), math.sin(di)
+        vwx, vwy = vx - r * yi, vy + r * xi
+        vcx = vwx * cos_d + vwy * sin_d
+        vcy = -vwx * sin_d + vwy * cos_d
+        kappa, alpha = slip_quantities(vcx, vcy, state[W_FL + i], c.wheel_radius_m,
+                                       c.vx_low_mps)
+        fz = aux[A_FZ + i]
+        fx, fy, mz = mounted_tyre_forces(tyre, fz, kappa, alpha, 0.0, vcx, i % 2 == 1)
+        aux[A_KAPPA + i], aux[A_ALPHA + i], aux[A_FX + i], aux[A_FY + i] = kappa, alpha, fx, fy
+        fxb = fx * cos_d - fy * sin_d
+        fyb = fx * sin_d + fy * cos_d
+        sum_fx += fxb
+        sum_fy += fyb
+        sum_mz += xi * fyb - yi * fxb + mz
+        t_rr = c.rolling_resistance * max(fz, 0.0) * c.wheel_radius_m * math.tanh(
+            state[W_FL + i])
+        aux[A_TROAD + i] = -fx * c.wheel_radius_m - t_rr
+    # wheels and driveline
+    road_fl, road_fr = aux[A_TROAD], aux[A_TROAD + 1]
+    engine_speed = overall_ratio * 0.5 * (state[W_FL] + state[W_FR])
+    t_engine = engine_torque_nm(engine_speed, throttle, speed_table, full_load_nm, coast_nm)
+    eff = c.driveline_efficiency if t_engine >= 0.0 else 1.0 / c.driveline_efficiency
+    t_case = overall_ratio * t_engine * eff
+    j_input = c.engine_inertia_kgm2 * overall_ratio * overall_ratio
+    t_d, mean_acc = differential_input_torque_nm(t_case, road_fl, road_fr,
+                                                 c.wheel_inertia_kgm2, j_input)
+    if spool:
+        t_lock = math.inf
+    else:
+        t_lock = lookup_locking_torque_nm(table_start_nm, table_step_nm, table_step_radps,
+                                          table, t_d, state[W_FL] - state[W_FR])
+    t_bias = bias_torque_nm(road_fl, road_fr, t_lock, lock_mode)
+    acc_fl, acc_fr = wheel_accelerations_radps2(t_d, mean_acc, road_fl, road_fr, t_bias,
+                                                c.wheel_inertia_kgm2, lock_mode)
+    dstate[W_FL] = acc_fl
+    dstate[W_FR] = acc_fr
+    dstate[W_RL] = aux[A_TROAD + 2] / c.wheel_inertia_kgm2
+    dstate[W_RR] = aux[A_TROAD + 3] / c.wheel_inertia_kgm2
+    # body
+    drag = c.half_rho_cda * vx * abs(vx)
+    ax_cg = (sum_fx - drag) / c.mass_kg
+    ms, hs = c.sprung_mass_kg, c.sprung_height_above_axis_m
+    roll_moment = (ms * GRAVITY_MPS2 * hs - c.roll_stiffness_front - c.roll_stiffness_rear) * phi \
+        - (c.roll_damping_front + c.roll_damping_rear) * phid
+    det = c.mass_kg * c.roll_inertia_axis_kgm2 - (ms * hs) ** 2
+    ay_axis = (c.roll_inertia_axis_kgm2 * sum_fy + ms * hs * roll_moment) / det
+    phidd = (ms * hs * sum_fy + c.mass_kg * roll_moment) / det
+    cos_p, sin_p = math.cos(state[PSI]), math.sin(state[PSI])
+    dstate[X] = vx * cos_p - vy * sin_p
+    dstate[Y] = vx * sin_p + vy * cos_p
+    dstate[PSI] = r
+    dstate[VX] = ax_cg + vy * r
+    dstate[VY] = ay_axis - vx * r
+    dstate[R] = sum_mz / c.yaw_inertia_kgm2
+    dstate[PHI] = phid
+    dstate[PHID] = phidd
+    ay_cg = sum_fy / c.mass_kg
+    dstate[AXF] = (ax_cg - state[AXF]) / c.filter_time_constant_s
+    dstate[AYF] = (ay_cg - state[AYF]) / c.filter_time_constant_s
+    dstate[STEER] = (steer_cmd_rad - delta) / c.steer_time_constant_s
+    aux[A_TD], aux[A_TLOCK], aux[A_TBIAS] = t_d, t_lock, t_bias
+    aux[A_MDIFF] = 0.5 * c.track_front_m * (aux[A_FX + 1] - aux[A_FX])
+    aux[A_MTOTAL] = sum_mz
+    aux[A_AX], aux[A_AY], aux[A_ENGINE] = ax_cg, ay_cg, engine_speed
