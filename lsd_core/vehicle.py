@@ -20,7 +20,7 @@ Model (after the 8-DOF handling model of [PAPER] Sec. 3 and its ref. [12]):
   differential of :mod:`lsd_core.differential`, with the engine and gearbox inertia reflected
   to its case; the rear wheels roll free. Rolling resistance T_rr = C_rr Fz R tanh(omega/1).
 - Engine: T = throttle T_full(n) + (1 - throttle) T_coast(n), linear in the rpm table; above
-  the table's last speed the full-load torque is zero (rev limiter). Closed throttle gives the
+  the table's last speed the rev limiter cuts the fuel (coast torque). Closed throttle gives the
   coast (engine braking) torque, so the coast ramp of a plate differential is exercised.
 - Tyres: :func:`lsd_core.tyre.mounted_tyre_forces`, slip from the wheel-centre velocities
   (yaw rate, track, steer angle); both front wheels steer by the road wheel angle (parallel
@@ -263,14 +263,14 @@ def engine_torque_nm(engine_speed_radps: float, throttle: float, speed_table: np
     """Engine torque: throttle-weighted blend of the full-load and coast (motoring) curves.
 
     Linear in the table; below its first speed the first values hold; above its last speed the
-    full-load torque is zero (rev limiter) while the coast torque holds its last value.
+    rev limiter cuts the fuel, so the engine gives its coast torque whatever the throttle.
     """
     n = speed_table.size
     w = engine_speed_radps
     if w <= speed_table[0]:
         full, coast = full_load_nm[0], coast_nm[0]
     elif w >= speed_table[n - 1]:
-        full, coast = 0.0, coast_nm[n - 1]
+        full = coast = coast_nm[n - 1]
     else:
         i = np.searchsorted(speed_table, w) - 1
         f = (w - speed_table[i]) / (speed_table[i + 1] - speed_table[i])

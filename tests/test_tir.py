@@ -5,12 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from helpers import BOOK, DEVBOT
 
 from lsd_core.tyre import MagicFormula, TirFileError, read_tir
-
-TIR = Path(__file__).resolve().parent.parent / "conf" / "tyre" / "tir"
-DEVBOT = TIR / "TUMFTM_OCD_DevBot_MF52.tir"
-BOOK = TIR / "Pacejka2006_205_60R15_MF61.tir"
 
 
 def write(tmp_path: Path, text: str, name: str = "t.tir", newline: str = "\n") -> Path:

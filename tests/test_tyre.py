@@ -3,16 +3,12 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import BOOK, DEVBOT
 
 from lsd_core.tyre import MagicFormula, mounted_tyre_forces, slip_quantities
-
-TIR = Path(__file__).resolve().parent.parent / "conf" / "tyre" / "tir"
-DEVBOT = TIR / "TUMFTM_OCD_DevBot_MF52.tir"
-BOOK = TIR / "Pacejka2006_205_60R15_MF61.tir"
 
 
 @pytest.fixture(scope="module")

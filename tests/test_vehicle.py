@@ -1,0 +1,174 @@
+"""Vehicle physics with known answers: loads, coast-down, linear understeer, parameter checks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from helpers import GRIP_TYRE
+from scipy.integrate import solve_ivp
+
+from lsd_core.differential import Differential
+from lsd_core.driver import DriverParams
+from lsd_core.manoeuvre import ManoeuvreParams
+from lsd_core.params import ParameterError
+from lsd_core.simulate import simulate
+from lsd_core.vehicle import (
+    AXF,
+    AYF,
+    GRAVITY_MPS2,
+    N_STATE,
+    PHI,
+    PHID,
+    VX,
+    VehicleParams,
+    engine_torque_nm,
+    wheel_loads_n,
+)
+
+TYRE = GRIP_TYRE
+CAR = VehicleParams()
+
+
+def constants(car=CAR):
+    return car.constants(TYRE.unloaded_radius_m, TYRE.vx_low_mps, 0.03)
+
+
+@pytest.mark.parametrize(("ax", "ay", "phi", "phid"), [
+    (0.0, 0.0, 0.0, 0.0), (3.0, 0.0, 0.0, 0.0), (-8.0, 12.0, 0.03, 0.2), (2.0, -15.0, -0.04, -1.0)])
+def test_loads_sum_to_weight_plus_downforce(ax, ay, phi, phid):
+    c = constants()
+    state = np.zeros(N_STATE)
+    state[VX], state[AXF], state[AYF], state[PHI], state[PHID] = 30.0, ax, ay, phi, phid
+    loads = np.empty(4)
+    wheel_loads_n(c, state, loads)
+    downforce = 0.5 * CAR.air_density_kgpm3 * CAR.lift_area_m2 * 30.0**2
+    assert loads.sum() == pytest.approx(CAR.mass_kg * GRAVITY_MPS2 + downforce, rel=1e-12)
+
+
+def test_static_loads_by_hand():
+    c = constants()
+    state = np.zeros(N_STATE)
+    loads = np.empty(4)
+    wheel_loads_n(c, state, loads)
+    # 1150 kg, 60 % front: 0.3 * 1150 * 9.80665 = 3383.3 N on each front wheel
+    assert loads[:2] == pytest.approx([0.3 * 1150 * GRAVITY_MPS2] * 2)
+    assert loads[2:] == pytest.approx([0.2 * 1150 * GRAVITY_MPS2] * 2)
+    # accelerating moves m ax h / L to the rear; a left turn (ay > 0) loads the right wheels
+    state[AXF] = 5.0
+    wheel_loads_n(c, state, loads)
+    moved = 1150 * 5.0 * 0.45 / 2.65
+    assert loads[2] + loads[3] - 0.4 * 1150 * GRAVITY_MPS2 == pytest.approx(moved)
+    state[AXF], state[AYF] = 0.0, 5.0
+    wheel_loads_n(c, state, loads)
+    assert loads[1] > loads[0] and loads[3] > loads[2]
+
+
+def test_steady_roll_angle_matches_roll_stiffness():
+    """In steady cornering the roll angle is m_s h_s a_y / (K_phi - m_s g h_s)."""
+    left = ManoeuvreParams(kind="skidpan", direction=1, initial_speed_mps=12.0, hold_time_s=6.0,
+                           time_limit_s=5.9)
+    run = simulate(CAR, TYRE, Differential("open"), DriverParams(), left)
+    c = constants()
+    ch = run.channels
+    ay = ch["lateral_acceleration_mps2"][-1]
+    expected = (c.sprung_mass_kg * c.sprung_height_above_axis_m * ay
+                / (CAR.roll_stiffness_nmprad
+                   - c.sprung_mass_kg * GRAVITY_MPS2 * c.sprung_height_above_axis_m))
+    assert ch["roll_rad"][-1] == pytest.approx(expected, rel=0.01)
+    assert ay > 0 and ch["roll_rad"][-1] > 0  # left turn rolls right side down
+
+
+def test_coast_down_matches_drag_and_rolling_resistance():
+    """Engine declutched (no coast torque, no inertia), throttle shut: the car slows by drag and
+    rolling resistance, (m + 4 J / R^2) dv/dt = -(0.5 rho CdA v^2 + C_rr (m g + 0.5 rho ClA v^2)).
+    """
+    car = VehicleParams(engine_coast_torque_nm=(0.0,) * 6, engine_inertia_kgm2=0.0)
+    driver = DriverParams(speed_kp_per_mps=0.0, speed_ki_per_m=0.0)
+    straight = ManoeuvreParams(kind="corner", speed_mps=40.0, entry_length_m=2000.0,
+                               time_limit_s=10.0)
+    run = simulate(car, TYRE, Differential("open"), driver, straight)
+    assert run.summary.error == "time limit reached"
+    ch = run.channels
+    radius = TYRE.unloaded_radius_m
+    m_eff = car.mass_kg + 4.0 * car.wheel_inertia_kgm2 / radius**2
+    half_rho = 0.5 * car.air_density_kgpm3
+
+    def decel(_t, v):
+        return [-(half_rho * car.drag_area_m2 * v[0] ** 2 + car.rolling_resistance_coefficient
+                  * (car.mass_kg * GRAVITY_MPS2 + half_rho * car.lift_area_m2 * v[0] ** 2))
+                / m_eff]
+
+    ref = solve_ivp(decel, (0.0, ch["time_s"][-1]), [40.0], t_eval=ch["time_s"], rtol=1e-10)
+    assert np.max(np.abs(ch["throttle"])) == 0.0
+    # the tyres' slip adds a tiny lag; 0.05 % of the speed lost is the tolerance
+    lost = 40.0 - ref.y[0][-1]
+    assert lost > 5.0
+    np.testing.assert_allclose(ch["speed_mps"], ref.y[0], atol=5e-4 * lost)
+
+
+def cornering_stiffness(fz):
+    """Cornering stiffness (N/rad) of the tyre at load fz, by central difference at alpha = 0."""
+    eps = 1e-5
+    return -(TYRE.forces(fz, 0.0, eps).fy - TYRE.forces(fz, 0.0, -eps).fy) / (2 * eps)
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_low_g_steer_matches_linear_bicycle_model(direction):
+    """On a 30 m circle at 2.1 m/s^2: delta = L / R + (m_f / C_f - m_r / C_r) a_y within 5 %."""
+    speed, radius = 8.0, 30.0
+    pan = ManoeuvreParams(kind="skidpan", direction=direction, radius_m=radius,
+                          initial_speed_mps=speed, hold_time_s=12.0, time_limit_s=11.9)
+    run = simulate(CAR, TYRE, Differential("open"), DriverParams(), pan)
+    ch = run.channels
+    c = constants()
+    axle_front = CAR.mass_kg * c.cg_to_rear_m / CAR.wheelbase_m
+    axle_rear = CAR.mass_kg - axle_front
+    down = 0.5 * CAR.air_density_kgpm3 * CAR.lift_area_m2 * speed**2
+    fz_front = 0.5 * (axle_front * GRAVITY_MPS2 + CAR.downforce_front_fraction * down)
+    fz_rear = 0.5 * (axle_rear * GRAVITY_MPS2 + (1 - CAR.downforce_front_fraction) * down)
+    c_front, c_rear = 2 * cornering_stiffness(fz_front), 2 * cornering_stiffness(fz_rear)
+    ay = speed**2 / radius
+    expected = CAR.wheelbase_m / radius + (axle_front / c_front - axle_rear / c_rear) * ay
+    steer = direction * ch["road_wheel_angle_rad"][-1]
+    assert expected > CAR.wheelbase_m / radius  # the car understeers
+    assert steer == pytest.approx(expected, rel=0.05)
+    assert abs(ch["path_error_m"][-1]) < 0.05
+
+
+def test_engine_map():
+    speeds, full, coast = CAR.engine_table()
+    assert engine_torque_nm(speeds[2], 1.0, speeds, full, coast) == pytest.approx(265.0)
+    assert engine_torque_nm(speeds[2], 0.0, speeds, full, coast) == pytest.approx(-32.0)
+    mid = 0.5 * (speeds[2] + speeds[3])
+    assert engine_torque_nm(mid, 0.5, speeds, full, coast) == pytest.approx(
+        0.5 * 267.5 + 0.5 * -35.0)
+    assert engine_torque_nm(speeds[-1] * 1.01, 1.0, speeds, full, coast) == pytest.approx(-48.0)
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"mass_kg": 0.0}, r"vehicle.mass_kg=0.0: must be > 0 kg"),
+    ({"mass_kg": float("inf")}, r"vehicle.mass_kg=inf: must be > 0 kg"),
+    ({"weight_distribution_front": 1.2}, r"vehicle.weight_distribution_front=1.2: must be "
+                                         r"between 0 and 1"),
+    ({"unsprung_mass_front_kg": 2000.0}, r"front \+ rear unsprung mass must be below"),
+    ({"gear_ratios": (2.0, 2.5)}, r"vehicle.gear_ratios=\[2.0, 2.5\]: must be positive and "
+                                  r"decreasing"),
+    ({"engine_coast_torque_nm": (1.0,) * 6}, r"vehicle.engine_coast_torque_nm=.*<= 0 N m"),
+    ({"engine_speed_rpm": (1000.0, 900.0)}, r"vehicle.engine_speed_rpm=\[1000.0, 900.0\]"),
+    ({"driveline_efficiency": 0.0}, r"vehicle.driveline_efficiency=0.0: must be between"),
+    ({"cg_height_m": "low"}, r"vehicle.cg_height_m='low': must be a real number"),
+])
+def test_vehicle_parameter_errors(kwargs, message):
+    with pytest.raises(ParameterError, match=message):
+        VehicleParams(**kwargs)
+
+
+def test_sprung_geometry_is_consistent():
+    c = constants()
+    assert c.sprung_mass_kg == pytest.approx(1150.0 - 160.0)
+    assert c.cg_to_front_m + c.cg_to_rear_m == pytest.approx(2.65)
+    assert c.cg_to_front_m == pytest.approx(0.4 * 2.65)
+    assert 0.0 < c.sprung_height_above_axis_m < CAR.cg_height_m
+    assert math.isclose(c.roll_stiffness_front + c.roll_stiffness_rear, 250000.0)
