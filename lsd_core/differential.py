@@ -168,18 +168,18 @@ def shear_thinning_vc_locking_torque_nm(omega_d_radps, shear_faces, geometry_fac
 class PlateParams:
     """Plate (Salisbury) differential, [PAPER] Eqs. 1-3."""
 
-    ramp_angle_drive_deg: float = 45.0
-    ramp_angle_coast_deg: float = 60.0
-    ramp_friction: float = 0.1
-    ramp_radius_m: float = 0.045
-    friction_faces: int = 6
-    plate_outer_radius_m: float = 0.05
-    plate_inner_radius_m: float = 0.035
-    preload_n: float = 1000.0
-    housing_friction: float = 0.05
-    c_mu1: float = 0.03
-    c_mu2_per_rpm: float = 0.05
-    c_mu3: float = 0.09
+    ramp_angle_drive_deg: float
+    ramp_angle_coast_deg: float
+    ramp_friction: float
+    ramp_radius_m: float
+    friction_faces: int
+    plate_outer_radius_m: float
+    plate_inner_radius_m: float
+    preload_n: float
+    housing_friction: float
+    c_mu1: float
+    c_mu2_per_rpm: float
+    c_mu3: float
 
     prefix: ClassVar[str] = "diff"
 
@@ -239,15 +239,15 @@ class PlateParams:
 class ViscousParams:
     """Viscous coupling with a shear-thinning (Cross) silicone fluid, [PAPER] Eq. 4."""
 
-    vc_shear_faces: int = 30
-    vc_outer_radius_m: float = 0.06
-    vc_inner_radius_m: float = 0.04
-    vc_gap_m: float = 0.0003
-    vc_geometry_factor: float = 0.7
-    vc_density_kgpm3: float = 970.0
-    vc_viscosity_zero_shear_mm2ps: float = 10000.0
-    vc_critical_shear_rate_1ps: float = 700.0
-    vc_shear_thinning_exponent: float = 0.6
+    vc_shear_faces: int
+    vc_outer_radius_m: float
+    vc_inner_radius_m: float
+    vc_gap_m: float
+    vc_geometry_factor: float
+    vc_density_kgpm3: float
+    vc_viscosity_zero_shear_mm2ps: float
+    vc_critical_shear_rate_1ps: float
+    vc_shear_thinning_exponent: float
 
     prefix: ClassVar[str] = "diff"
 
@@ -362,6 +362,10 @@ class Differential:
             names = {f.name for f in fields(params)}
             values = {k: config.pop(k) for k in list(config) if k in names}
             if wanted[part]:
+                missing = sorted(names - set(values) - {"prefix"})
+                if missing:
+                    raise ParameterError(f"{prefix}.{missing[0]}", None,
+                                         f"required for diff kind {kind!r}")
                 parts[part] = params(**values)
             elif values:
                 name = sorted(values)[0]

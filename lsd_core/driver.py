@@ -38,21 +38,20 @@ RADPS_PER_RPM = 2.0 * math.pi / 60.0
 class DriverParams:
     """Driver model gains and limits (degrees and rpm at this config edge)."""
 
-    preview_times_s: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
-    preview_gains_radpm: tuple[float, ...] = (0.040, 0.035, 0.030, 0.025, 0.020, 0.015, 0.010,
-                                              0.005)
-    heading_gain: float = 0.0
-    path_error_integral_gain_radpms: float = 0.15
-    path_error_integral_time_s: float = 5.0
-    preview_error_limit_m: float = 5.0
-    minimum_preview_speed_mps: float = 5.0
-    steer_limit_deg: float = 25.0
-    steer_time_constant_s: float = 0.03
-    speed_kp_per_mps: float = 0.3
-    speed_ki_per_m: float = 0.3
-    slip_saturation_gain: float = 4.0
-    upshift_rpm: float = 8300.0
-    downshift_rpm: float = 4000.0
+    preview_times_s: tuple[float, ...]
+    preview_gains_radpm: tuple[float, ...]
+    heading_gain: float
+    path_error_integral_gain_radpms: float
+    path_error_integral_time_s: float
+    preview_error_limit_m: float
+    minimum_preview_speed_mps: float
+    steer_limit_deg: float
+    steer_time_constant_s: float
+    speed_kp_per_mps: float
+    speed_ki_per_m: float
+    slip_saturation_gain: float
+    upshift_rpm: float
+    downshift_rpm: float
 
     prefix: ClassVar[str] = "driver"
 

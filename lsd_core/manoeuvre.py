@@ -13,7 +13,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import ClassVar
 
 from lsd_core.params import ParameterError, check_fields
@@ -23,31 +23,39 @@ from lsd_core.vehicle import GRAVITY_MPS2
 KINDS = ("corner", "skidpan")
 
 
+_CORNER_FIELDS = ("speed_mps", "entry_length_m", "radius_m", "turn_angle_deg", "exit_length_m",
+                  "direction", "max_path_error_m", "time_limit_s")
+_SKIDPAN_FIELDS = ("radius_m", "direction", "initial_speed_mps", "hold_time_s",
+                   "acceleration_request_g", "path_error_limit_m", "speed_shortfall_mps",
+                   "laps", "time_limit_s")
+
+
 @dataclass(frozen=True)
 class ManoeuvreParams:
-    """One manoeuvre; fields that a kind does not use are ignored by it (angles in degrees).
+    """One manoeuvre (angles in degrees). Each kind needs its own fields and no others.
 
     corner: speed_mps, entry_length_m, radius_m, turn_angle_deg, exit_length_m, direction,
-    max_path_error_m (beyond it the run fails). skidpan: radius_m, direction,
-    initial_speed_mps, hold_time_s, acceleration_request_g, path_error_limit_m (ends the
-    test), speed_shortfall_mps (a target speed this far above the speed ends the test).
+    max_path_error_m (beyond it the run fails), time_limit_s. skidpan: radius_m, direction,
+    initial_speed_mps, hold_time_s, acceleration_request_g, path_error_limit_m (passing it
+    ends the test), speed_shortfall_mps (a target this far above the speed ends the test),
+    laps (circle length), time_limit_s.
     """
 
-    kind: str = "corner"
-    speed_mps: float = 27.5
-    entry_length_m: float = 60.0
-    radius_m: float = 50.0
-    turn_angle_deg: float = 90.0
-    exit_length_m: float = 60.0
-    direction: int = -1
-    max_path_error_m: float = 2.0
-    initial_speed_mps: float = 10.0
-    hold_time_s: float = 4.0
-    acceleration_request_g: float = 0.2
-    path_error_limit_m: float = 0.2
-    speed_shortfall_mps: float = 1.0
-    laps: float = 10.0
-    time_limit_s: float = 60.0
+    kind: str
+    speed_mps: float | None = None
+    entry_length_m: float | None = None
+    radius_m: float | None = None
+    turn_angle_deg: float | None = None
+    exit_length_m: float | None = None
+    direction: int | None = None
+    max_path_error_m: float | None = None
+    initial_speed_mps: float | None = None
+    hold_time_s: float | None = None
+    acceleration_request_g: float | None = None
+    path_error_limit_m: float | None = None
+    speed_shortfall_mps: float | None = None
+    laps: float | None = None
+    time_limit_s: float | None = None
 
     prefix: ClassVar[str] = "manoeuvre"
 
@@ -55,9 +63,18 @@ class ManoeuvreParams:
         if self.kind not in KINDS:
             raise ParameterError(f"{self.prefix}.kind", self.kind,
                                  "must be one of " + ", ".join(KINDS))
+        needed = _CORNER_FIELDS if self.kind == "corner" else _SKIDPAN_FIELDS
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in needed and value is None:
+                raise ParameterError(f"{self.prefix}.{f.name}", value,
+                                     f"required for manoeuvre kind {self.kind!r}")
+            if f.name not in needed and f.name != "kind" and value is not None:
+                raise ParameterError(f"{self.prefix}.{f.name}", value,
+                                     f"not a parameter of manoeuvre kind {self.kind!r}")
         inf = math.inf
         pos = (0.0, inf, True, False)
-        check_fields(self, self.prefix, {
+        ranges = {
             "speed_mps": (*pos, "m/s"),
             "entry_length_m": (*pos, "m"),
             "radius_m": (*pos, "m"),
@@ -71,7 +88,8 @@ class ManoeuvreParams:
             "speed_shortfall_mps": (*pos, "m/s"),
             "laps": (*pos, ""),
             "time_limit_s": (*pos, "s"),
-        })
+        }
+        check_fields(self, self.prefix, {k: v for k, v in ranges.items() if k in needed})
         if self.direction not in (-1, 1):
             raise ParameterError(f"{self.prefix}.direction", self.direction,
                                  "must be 1 (left) or -1 (right)")
@@ -91,6 +109,16 @@ class ManoeuvreParams:
     @property
     def start_speed_mps(self) -> float:
         return self.speed_mps if self.is_corner else self.initial_speed_mps
+
+    @property
+    def end_conditions(self) -> tuple[float, float, float, float]:
+        """(hold time s, failing path error m, test-ending path error m, speed shortfall m/s).
+
+        inf where a condition does not apply to this kind.
+        """
+        if self.is_corner:
+            return 0.0, self.max_path_error_m, math.inf, math.inf
+        return self.hold_time_s, math.inf, self.path_error_limit_m, self.speed_shortfall_mps
 
     @property
     def acceleration_request_mps2(self) -> float:

@@ -111,8 +111,8 @@ SPIN_SIDESLIP_RAD = math.radians(30.0)
 class SolverParams:
     """Integration settings."""
 
-    dt_s: float = 0.001
-    log_interval_s: float = 0.01
+    dt_s: float
+    log_interval_s: float
 
     prefix: ClassVar[str] = "solver"
 
@@ -353,9 +353,8 @@ def _straight_line_start(vehicle: VehicleParams, tyre: MagicFormula, c, speed_mp
 
 def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
              driver: DriverParams, manoeuvre: ManoeuvreParams,
-             solver: SolverParams | None = None) -> SimulationResult:
+             solver: SolverParams) -> SimulationResult:
     """Run one manoeuvre and return its time series, events and summary."""
-    solver = solver or SolverParams()
     wall = time.perf_counter()
     c = vehicle.constants(tyre.unloaded_radius_m, tyre.vx_low_mps,
                           driver.steer_time_constant_s)
@@ -405,10 +404,8 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
         driver_scalars, ratios, table.spool, float(table.t_d_nm[0]),
         float(table.t_d_nm[1] - table.t_d_nm[0]), float(table.omega_d_radps[1]),
         table.t_lock_nm, *engine, manoeuvre.is_corner, speed,
-        manoeuvre.acceleration_request_mps2, 0.0 if manoeuvre.is_corner else
-        manoeuvre.hold_time_s, manoeuvre.max_path_error_m, manoeuvre.path_error_limit_m,
-        manoeuvre.speed_shortfall_mps, manoeuvre.time_limit_s, solver.dt_s, solver.log_every,
-        log, events, integral0, gear)
+        manoeuvre.acceleration_request_mps2, *manoeuvre.end_conditions,
+        manoeuvre.time_limit_s, solver.dt_s, solver.log_every, log, events, integral0, gear)
     wall = time.perf_counter() - wall
     ok = end in (FINISHED, LIMIT_PATH, LIMIT_SPEED)
     names = {EV_LOCK: "lock", EV_UNLOCK: "unlock", EV_GEAR: "gear"}

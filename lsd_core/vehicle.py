@@ -106,35 +106,35 @@ class VehicleParams:
     Config units at the edge: engine speed in rpm. Every field is validated on creation.
     """
 
-    mass_kg: float = 1150.0
-    weight_distribution_front: float = 0.60
-    wheelbase_m: float = 2.65
-    track_front_m: float = 1.60
-    track_rear_m: float = 1.58
-    cg_height_m: float = 0.45
-    yaw_inertia_kgm2: float = 1700.0
-    roll_inertia_kgm2: float = 400.0
-    unsprung_mass_front_kg: float = 90.0
-    unsprung_mass_rear_kg: float = 70.0
-    roll_stiffness_nmprad: float = 250000.0
-    roll_stiffness_front_fraction: float = 0.5
-    roll_damping_nmsprad: float = 11000.0
-    roll_centre_height_front_m: float = 0.05
-    roll_centre_height_rear_m: float = 0.10
-    air_density_kgpm3: float = 1.2
-    drag_area_m2: float = 0.70
-    lift_area_m2: float = 0.30
-    downforce_front_fraction: float = 0.45
-    wheel_inertia_kgm2: float = 1.0
-    rolling_resistance_coefficient: float = 0.012
-    engine_speed_rpm: tuple[float, ...] = (1000.0, 3000.0, 5000.0, 6500.0, 7500.0, 8500.0)
-    engine_full_load_torque_nm: tuple[float, ...] = (150.0, 230.0, 265.0, 270.0, 255.0, 225.0)
-    engine_coast_torque_nm: tuple[float, ...] = (-20.0, -25.0, -32.0, -38.0, -43.0, -48.0)
-    engine_inertia_kgm2: float = 0.15
-    gear_ratios: tuple[float, ...] = (2.6, 2.0, 1.65, 1.40, 1.22, 1.08)
-    final_drive_ratio: float = 4.2
-    driveline_efficiency: float = 0.95
-    load_transfer_time_constant_s: float = 0.02
+    mass_kg: float
+    weight_distribution_front: float
+    wheelbase_m: float
+    track_front_m: float
+    track_rear_m: float
+    cg_height_m: float
+    yaw_inertia_kgm2: float
+    roll_inertia_kgm2: float
+    unsprung_mass_front_kg: float
+    unsprung_mass_rear_kg: float
+    roll_stiffness_nmprad: float
+    roll_stiffness_front_fraction: float
+    roll_damping_nmsprad: float
+    roll_centre_height_front_m: float
+    roll_centre_height_rear_m: float
+    air_density_kgpm3: float
+    drag_area_m2: float
+    lift_area_m2: float
+    downforce_front_fraction: float
+    wheel_inertia_kgm2: float
+    rolling_resistance_coefficient: float
+    engine_speed_rpm: tuple[float, ...]
+    engine_full_load_torque_nm: tuple[float, ...]
+    engine_coast_torque_nm: tuple[float, ...]
+    engine_inertia_kgm2: float
+    gear_ratios: tuple[float, ...]
+    final_drive_ratio: float
+    driveline_efficiency: float
+    load_transfer_time_constant_s: float
 
     prefix: ClassVar[str] = "vehicle"
 

@@ -1,32 +1,106 @@
-"""Composed configuration -> lsd_core objects (the one place config units meet the physics)."""
+"""Composed configuration -> lsd_core objects (the one place config values meet the physics).
+
+``compose_inputs("diff=vcp", "manoeuvre.speed_mps=15")`` gives the same objects a run of
+``python run.py diff=vcp manoeuvre.speed_mps=15`` simulates, for notebooks and tests.
+"""
 
 from __future__ import annotations
 
+from dataclasses import MISSING, dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf
 
-from lsd_core import Differential, MagicFormula
+from lsd_core import Differential, MagicFormula, ParameterError
+from lsd_core.driver import DriverParams
+from lsd_core.manoeuvre import ManoeuvreParams
+from lsd_core.simulate import SimulationResult, SolverParams, simulate
+from lsd_core.vehicle import VehicleParams
+from pipeline import schema
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+#: The groups whose values define a run's physics (and so its run id).
+PHYSICS_GROUPS = ("vehicle", "tyre", "diff", "manoeuvre", "driver", "solver")
+
+
+@dataclass(frozen=True)
+class RunInputs:
+    """Everything one simulation needs, built and validated."""
+
+    vehicle: VehicleParams
+    tyre: MagicFormula
+    diff: Differential
+    driver: DriverParams
+    manoeuvre: ManoeuvreParams
+    solver: SolverParams
+
+    def simulate(self) -> SimulationResult:
+        return simulate(self.vehicle, self.tyre, self.diff, self.driver, self.manoeuvre,
+                        self.solver)
+
+    def replace(self, **changes: Any) -> RunInputs:
+        return replace(self, **changes)
+
+
+def plain(node: DictConfig | dict[str, Any]) -> dict[str, Any]:
+    """A config node as plain Python, without the fields left unset (None)."""
+    if isinstance(node, DictConfig):
+        node = OmegaConf.to_container(node, resolve=True)  # type: ignore[assignment]
+    return {k: v for k, v in dict(node).items() if v is not None}
+
+
+def tir_path(tyre_cfg: dict[str, Any]) -> Path:
+    """The .tir file of a ``tyre`` node; a relative path is relative to conf/tyre."""
+    path = Path(tyre_cfg["tir_file"])
+    return path if path.is_absolute() else CONF_DIR / "tyre" / path
 
 
 def tyre_from_config(tyre_cfg: DictConfig | dict[str, Any]) -> MagicFormula:
-    """A :class:`MagicFormula` from a ``tyre`` group node (``tir_file`` relative to conf/tyre)."""
-    cfg = _plain(tyre_cfg)
-    path = Path(cfg["tir_file"])
-    if not path.is_absolute():
-        path = CONF_DIR / "tyre" / path
-    return MagicFormula.from_tir(path, **cfg.get("scaling", {}))
+    """A :class:`MagicFormula` from a ``tyre`` node."""
+    cfg = plain(tyre_cfg)
+    return MagicFormula.from_tir(tir_path(cfg), **cfg.get("scaling", {}))
 
 
 def differential_from_config(diff_cfg: DictConfig | dict[str, Any]) -> Differential:
-    """A :class:`Differential` from a ``diff`` group node."""
-    return Differential.from_config(_plain(diff_cfg), prefix="diff")
+    """A :class:`Differential` from a ``diff`` node."""
+    return Differential.from_config(plain(diff_cfg), prefix="diff")
 
 
-def _plain(node: DictConfig | dict[str, Any]) -> dict[str, Any]:
-    if isinstance(node, DictConfig):
-        return OmegaConf.to_container(node, resolve=True)  # type: ignore[return-value]
-    return dict(node)
+def params_from_config(cls: type, node: DictConfig | dict[str, Any], prefix: str) -> Any:
+    """``cls(**node)``, with an unknown or missing key reported as a :class:`ParameterError`."""
+    values = plain(node)
+    names = {f.name for f in fields(cls)}
+    for key in sorted(set(values) - names):
+        raise ParameterError(f"{prefix}.{key}", values[key], "unknown key")
+    for f in fields(cls):
+        if f.name not in values and f.default is MISSING:
+            raise ParameterError(f"{prefix}.{f.name}", None, "required")
+    return cls(**values)
+
+
+def build_inputs(cfg: DictConfig) -> RunInputs:
+    """Validate and build every lsd_core object of a composed configuration."""
+    return RunInputs(
+        vehicle=params_from_config(VehicleParams, cfg.vehicle, "vehicle"),
+        tyre=tyre_from_config(cfg.tyre),
+        diff=differential_from_config(cfg.diff),
+        driver=params_from_config(DriverParams, cfg.driver, "driver"),
+        manoeuvre=params_from_config(ManoeuvreParams, cfg.manoeuvre, "manoeuvre"),
+        solver=params_from_config(SolverParams, cfg.solver, "solver"),
+    )
+
+
+def compose_config(*overrides: str) -> DictConfig:
+    """Compose ``conf/`` with overrides through Hydra's compose API (outside a Hydra app)."""
+    schema.register()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
+
+
+def compose_inputs(*overrides: str) -> RunInputs:
+    """:func:`build_inputs` of :func:`compose_config`."""
+    return build_inputs(compose_config(*overrides))

@@ -2,19 +2,13 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
-
 import pytest
 from hydra.errors import ConfigCompositionException
 
 from lsd_core import ParameterError
 from lsd_core.differential import KINDS
-from pipeline.build import CONF_DIR, differential_from_config, tyre_from_config
+from pipeline.build import CONF_DIR, build_inputs, differential_from_config, tyre_from_config
 from pipeline.characteristics import configured_differentials, plot_characteristics
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -62,11 +56,35 @@ def test_unknown_option_keeps_hydras_listing(compose_cfg):
         compose_cfg("diff=spool")
 
 
-def test_run_py_end_to_end(tmp_path):
-    out = subprocess.run(
-        [sys.executable, "run.py", "diff=vcp", f"hydra.run.dir={tmp_path}"],
-        cwd=ROOT, capture_output=True, text=True, check=True, timeout=120)
-    assert "diff vcp: T_lock" in out.stdout and "peak mu_x=1.600" in out.stdout
+@pytest.mark.parametrize("group", ["vehicle", "driver", "solver", "manoeuvre"])
+def test_every_option_of_the_other_groups_builds(compose_cfg, group):
+    options = sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
+    assert options
+    for option in options:
+        inputs = build_inputs(compose_cfg(f"{group}={option}"))
+        assert getattr(inputs, group) is not None
+
+
+def test_wrong_type_and_unknown_key_fail_at_composition(compose_cfg):
+    with pytest.raises(ConfigCompositionException, match="mass_kg"):
+        compose_cfg("vehicle.mass_kg=heavy")
+    with pytest.raises(ConfigCompositionException, match=r"Could not override 'vehicle\.mass'"):
+        compose_cfg("vehicle.mass=1200")
+    # appending a key gets past composition; building then names it
+    with pytest.raises(ParameterError, match=r"^vehicle.mass=1200: unknown key$"):
+        build_inputs(compose_cfg("+vehicle.mass=1200"))
+
+
+def test_every_yaml_value_has_a_rationale():
+    """Each value line of the vehicle, tyre and diff files carries a comment."""
+    for group in ("vehicle", "tyre", "diff"):
+        for path in (CONF_DIR / group).glob("*.yaml"):
+            for line in path.read_text().splitlines():
+                text = line.strip()
+                if (not text or text.startswith(("#", "-")) or text.endswith(":")
+                        or text.startswith(("kind:", "defaults"))):
+                    continue
+                assert "#" in line, f"{path.name}: {line}"
 
 
 def test_characteristics_figure_written_and_reproducible(tmp_path):

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import math
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
+from helpers import inputs
 from scipy.integrate import quad
 
 from lsd_core.differential import (
@@ -14,7 +16,6 @@ from lsd_core.differential import (
     STUCK,
     Differential,
     PlateParams,
-    ViscousParams,
     bias_torque_nm,
     clutch_mean_radius_m,
     cross_viscosity_m2ps,
@@ -32,6 +33,8 @@ RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 # Plate parameters of the hand calculations (the PlateParams defaults, written out):
 # theta_drive 45 deg, theta_coast 60 deg, mu_r 0.1, R_r 0.045 m, Z_f 6, R_o 0.05 m,
 # R_i 0.035 m, F_p 1000 N, A_p 0.05, C_mu1 0.03, C_mu2 0.05 /rpm, C_mu3 0.09.
+# The viscous coupling of conf/diff/vc.yaml.
+VC = inputs("diff=vc").diff.viscous
 PLATE = PlateParams(ramp_angle_drive_deg=45.0, ramp_angle_coast_deg=60.0, ramp_friction=0.1,
                     ramp_radius_m=0.045, friction_faces=6, plate_outer_radius_m=0.05,
                     plate_inner_radius_m=0.035, preload_n=1000.0, housing_friction=0.05,
@@ -125,7 +128,7 @@ def test_eq4_newtonian_by_hand():
 
 
 def test_shear_thinning_torque_against_adaptive_quadrature():
-    vc = ViscousParams()
+    vc = VC
     for w in (0.5, 5.0, 30.0, 150.0):
         def integrand(r, w=w):
             rate = w * r / vc.vc_gap_m
@@ -137,8 +140,8 @@ def test_shear_thinning_torque_against_adaptive_quadrature():
 
 
 def test_cross_viscosity_units_and_limits():
-    vc = ViscousParams(vc_viscosity_zero_shear_mm2ps=10000.0, vc_critical_shear_rate_1ps=700.0,
-                       vc_shear_thinning_exponent=0.6)
+    vc = replace(VC, vc_viscosity_zero_shear_mm2ps=10000.0, vc_critical_shear_rate_1ps=700.0,
+                 vc_shear_thinning_exponent=0.6)
     assert vc.viscosity_m2ps(0.0) == pytest.approx(0.01)  # 10,000 mm^2/s = 0.01 m^2/s
     assert vc.viscosity_m2ps(700.0) == pytest.approx(0.005)  # half at the critical rate
     rates = np.logspace(-1, 6, 50)
@@ -150,8 +153,8 @@ def test_cross_viscosity_units_and_limits():
 
 
 def test_eqs5_6_vcp_is_plate_plus_vc():
-    vcp = Differential("vcp", plate=PLATE, viscous=ViscousParams())
-    vc = ViscousParams()
+    vcp = Differential("vcp", plate=PLATE, viscous=VC)
+    vc = VC
     # ramp region, Eq. 5: T_d = 1000, omega_d = 0 -> 421.604 + 0
     assert vcp.locking_torque_nm(1000.0, 0.0) == pytest.approx(421.604, abs=1e-3)
     # preload region, Eq. 6: T_d = 50, omega_d = 20 rpm -> 31.575 + T_vc(20 rpm)
@@ -169,7 +172,7 @@ def test_open_and_locked_capacities():
 
 @pytest.mark.parametrize("kind", ["plate", "vc", "vcp"])
 def test_table_matches_equations(kind):
-    diff = Differential.from_config({"kind": kind})
+    diff = inputs(f"diff={kind}").diff
     table = diff.table()
     rng = np.random.default_rng(1)
     t_d = rng.uniform(-4000, 4000, 400)
@@ -281,7 +284,7 @@ def test_pair_within_capacity_stays_locked():
 
 
 def test_slipping_pair_relocks_and_conserves_momentum():
-    diff = Differential("vcp", plate=PLATE, viscous=ViscousParams())
+    diff = Differential("vcp", plate=PLATE, viscous=VC)
     w0 = SPEED / RADIUS
     log = run_axle(diff, 1.4, 1.4, t_engine=200.0, omega=(w0 + 3.0, w0 - 3.0))
     modes = log[:, 0]
@@ -322,24 +325,29 @@ def test_mode_switches():
 ])
 def test_plate_parameter_errors_name_key_value_and_range(overrides, message):
     with pytest.raises(ParameterError) as err:
-        PlateParams(**overrides)
+        replace(PLATE, **overrides)
     assert str(err.value).startswith(message)
     assert "\n" not in str(err.value)
 
 
 def test_ramp_angle_limit_follows_ramp_friction():
     # the ramp stops clamping at atan(1 / mu_r): 84.29 deg for mu_r = 0.1
-    PlateParams(ramp_angle_drive_deg=84.0)
+    replace(PLATE, ramp_angle_drive_deg=84.0)
     with pytest.raises(ParameterError, match=r"84\.2894"):
-        PlateParams(ramp_angle_drive_deg=85.0)
+        replace(PLATE, ramp_angle_drive_deg=85.0)
 
 
 def test_config_errors():
+    plate = {"kind": "plate", **asdict(PLATE)}
+    vcp = {**plate, **asdict(VC), "kind": "vcp"}
     with pytest.raises(ParameterError, match=r"diff.kind='spool'"):
         Differential.from_config({"kind": "spool"})
     with pytest.raises(ParameterError, match=r"diff.vc_gap_m=0.001: not a parameter of diff"):
-        Differential.from_config({"kind": "plate", "vc_gap_m": 0.001})
+        Differential.from_config({**plate, "vc_gap_m": 0.001})
     with pytest.raises(ParameterError, match=r"diff.preload_newton=5: unknown differential key"):
-        Differential.from_config({"kind": "plate", "preload_newton": 5})
+        Differential.from_config({**plate, "preload_newton": 5})
     with pytest.raises(ParameterError, match=r"diff.vc_gap_m=0.0: must be > 0 m"):
-        Differential.from_config({"kind": "vcp", "vc_gap_m": 0.0})
+        Differential.from_config({**vcp, "vc_gap_m": 0.0})
+    del plate["preload_n"]
+    with pytest.raises(ParameterError, match=r"diff.preload_n=None: required for diff kind"):
+        Differential.from_config(plate)

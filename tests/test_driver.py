@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
+from helpers import inputs
 
 from lsd_core.driver import (
     RADPS_PER_RPM,
-    DriverParams,
     preview_steer_rad,
     select_gear,
     starting_gear,
@@ -86,4 +87,4 @@ def test_gear_choice():
 ])
 def test_driver_parameter_errors(kwargs, message):
     with pytest.raises(ParameterError, match=message):
-        DriverParams(**kwargs)
+        replace(inputs().driver, **kwargs)

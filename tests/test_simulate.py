@@ -3,25 +3,22 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
-from helpers import GRIP_TYRE
+from helpers import inputs
 
-from lsd_core.differential import KINDS, Differential
-from lsd_core.driver import DriverParams
+from lsd_core.differential import KINDS
 from lsd_core.manoeuvre import ManoeuvreParams
 from lsd_core.params import ParameterError
-from lsd_core.simulate import CHANNELS, SolverParams, simulate
-from lsd_core.vehicle import VehicleParams
+from lsd_core.simulate import CHANNELS, SolverParams
 
-CAR, DRIVER = VehicleParams(), DriverParams()
 PATH_LENGTH_M = 120.0 + 25.0 * math.pi
 
 
-def corner(kind, speed, solver=None, **manoeuvre):
-    return simulate(CAR, GRIP_TYRE, Differential.from_config({"kind": kind}), DRIVER,
-                    ManoeuvreParams(kind="corner", speed_mps=speed, **manoeuvre), solver)
+def corner(kind, speed, *overrides):
+    return inputs(f"diff={kind}", f"manoeuvre.speed_mps={speed}", *overrides).simulate()
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +29,7 @@ def corners():
 @pytest.mark.parametrize("speed", [15.0, 27.5])
 @pytest.mark.parametrize("kind", ["open", "vcp"])
 def test_halving_the_step_changes_little(kind, speed, corners):
-    fine = corner(kind, speed, SolverParams(dt_s=0.0005, log_interval_s=0.01)).summary
+    fine = corner(kind, speed, "solver.dt_s=0.0005").summary
     base = corners[(kind, speed)].summary
     assert base.status == fine.status == "ok"
     assert abs(base.manoeuvre_time_s - fine.manoeuvre_time_s) < 1e-3
@@ -100,7 +97,7 @@ def test_locked_axle_resists_turn_in_at_low_speed(corners):
 
 
 def test_left_and_right_corners_mirror():
-    right, left = corner("vcp", 27.5, direction=-1), corner("vcp", 27.5, direction=1)
+    right, left = corner("vcp", 27.5), corner("vcp", 27.5, "manoeuvre.direction=1")
     assert left.summary.manoeuvre_time_s == pytest.approx(right.summary.manoeuvre_time_s,
                                                           abs=1e-6)
     np.testing.assert_allclose(left.channels["y_m"], -right.channels["y_m"], atol=1e-6)
@@ -118,7 +115,7 @@ def test_impossible_speed_is_a_failed_result_not_a_crash():
 
 
 def test_time_limit_ends_the_run():
-    run = corner("open", 15.0, time_limit_s=2.0)
+    run = corner("open", 15.0, "manoeuvre.time_limit_s=2.0")
     assert run.summary.status == "failed" and run.summary.error == "time limit reached"
     assert run.summary.end_time_s == pytest.approx(2.0)
 
@@ -130,9 +127,7 @@ def test_speed_the_gearing_cannot_hold_is_rejected():
 
 @pytest.fixture(scope="module")
 def skidpans():
-    pan = ManoeuvreParams(kind="skidpan")
-    return {kind: simulate(CAR, GRIP_TYRE, Differential.from_config({"kind": kind}), DRIVER,
-                           pan) for kind in KINDS}
+    return {kind: inputs(f"diff={kind}", "manoeuvre=skidpan").simulate() for kind in KINDS}
 
 
 def test_skidpan_ends_at_the_limit_on_the_path(skidpans):
@@ -159,6 +154,18 @@ def test_plate_and_vcp_lock_the_front_wheels_on_the_skidpan(skidpans):
 
 def test_solver_settings_are_checked():
     with pytest.raises(ParameterError, match=r"solver.dt_s=0.0: must be between 0 and 0.01"):
-        SolverParams(dt_s=0.0)
+        SolverParams(dt_s=0.0, log_interval_s=0.01)
     with pytest.raises(ParameterError, match=r"solver.log_interval_s=0.0105: must be a whole"):
         SolverParams(dt_s=0.001, log_interval_s=0.0105)
+
+
+@pytest.mark.parametrize(("overrides", "message"), [
+    ({"kind": "corner"}, r"manoeuvre.speed_mps=None: required for manoeuvre kind 'corner'"),
+    ({"kind": "slalom"}, r"manoeuvre.kind='slalom': must be one of corner, skidpan"),
+])
+def test_manoeuvre_fields_follow_the_kind(overrides, message):
+    with pytest.raises(ParameterError, match=message):
+        ManoeuvreParams(**overrides)
+    pan = inputs("manoeuvre=skidpan").manoeuvre
+    with pytest.raises(ParameterError, match=r"manoeuvre.speed_mps=20.0: not a parameter of"):
+        replace(pan, speed_mps=20.0)

@@ -3,17 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
-from helpers import GRIP_TYRE
+from helpers import inputs
 from scipy.integrate import solve_ivp
 
-from lsd_core.differential import Differential
-from lsd_core.driver import DriverParams
-from lsd_core.manoeuvre import ManoeuvreParams
 from lsd_core.params import ParameterError
-from lsd_core.simulate import simulate
 from lsd_core.vehicle import (
     AXF,
     AYF,
@@ -22,13 +19,12 @@ from lsd_core.vehicle import (
     PHI,
     PHID,
     VX,
-    VehicleParams,
     engine_torque_nm,
     wheel_loads_n,
 )
 
-TYRE = GRIP_TYRE
-CAR = VehicleParams()
+TYRE = inputs().tyre
+CAR = inputs().vehicle
 
 
 def constants(car=CAR):
@@ -67,9 +63,9 @@ def test_static_loads_by_hand():
 
 def test_steady_roll_angle_matches_roll_stiffness():
     """In steady cornering the roll angle is m_s h_s a_y / (K_phi - m_s g h_s)."""
-    left = ManoeuvreParams(kind="skidpan", direction=1, initial_speed_mps=12.0, hold_time_s=6.0,
-                           time_limit_s=5.9)
-    run = simulate(CAR, TYRE, Differential("open"), DriverParams(), left)
+    run = inputs("diff=open", "manoeuvre=skidpan", "manoeuvre.direction=1",
+                 "manoeuvre.initial_speed_mps=12", "manoeuvre.hold_time_s=6",
+                 "manoeuvre.time_limit_s=5.9").simulate()
     c = constants()
     ch = run.channels
     ay = ch["lateral_acceleration_mps2"][-1]
@@ -84,11 +80,12 @@ def test_coast_down_matches_drag_and_rolling_resistance():
     """Engine declutched (no coast torque, no inertia), throttle shut: the car slows by drag and
     rolling resistance, (m + 4 J / R^2) dv/dt = -(0.5 rho CdA v^2 + C_rr (m g + 0.5 rho ClA v^2)).
     """
-    car = VehicleParams(engine_coast_torque_nm=(0.0,) * 6, engine_inertia_kgm2=0.0)
-    driver = DriverParams(speed_kp_per_mps=0.0, speed_ki_per_m=0.0)
-    straight = ManoeuvreParams(kind="corner", speed_mps=40.0, entry_length_m=2000.0,
-                               time_limit_s=10.0)
-    run = simulate(car, TYRE, Differential("open"), driver, straight)
+    declutched = inputs("diff=open", "vehicle.engine_coast_torque_nm=[0,0,0,0,0,0]",
+                        "vehicle.engine_inertia_kgm2=0", "driver.speed_kp_per_mps=0",
+                        "driver.speed_ki_per_m=0", "manoeuvre.speed_mps=40",
+                        "manoeuvre.entry_length_m=2000", "manoeuvre.time_limit_s=10")
+    car = declutched.vehicle
+    run = declutched.simulate()
     assert run.summary.error == "time limit reached"
     ch = run.channels
     radius = TYRE.unloaded_radius_m
@@ -118,9 +115,9 @@ def cornering_stiffness(fz):
 def test_low_g_steer_matches_linear_bicycle_model(direction):
     """On a 30 m circle at 2.1 m/s^2: delta = L / R + (m_f / C_f - m_r / C_r) a_y within 5 %."""
     speed, radius = 8.0, 30.0
-    pan = ManoeuvreParams(kind="skidpan", direction=direction, radius_m=radius,
-                          initial_speed_mps=speed, hold_time_s=12.0, time_limit_s=11.9)
-    run = simulate(CAR, TYRE, Differential("open"), DriverParams(), pan)
+    run = inputs("diff=open", "manoeuvre=skidpan", f"manoeuvre.direction={direction}",
+                 f"manoeuvre.radius_m={radius}", f"manoeuvre.initial_speed_mps={speed}",
+                 "manoeuvre.hold_time_s=12", "manoeuvre.time_limit_s=11.9").simulate()
     ch = run.channels
     c = constants()
     axle_front = CAR.mass_kg * c.cg_to_rear_m / CAR.wheelbase_m
@@ -162,7 +159,7 @@ def test_engine_map():
 ])
 def test_vehicle_parameter_errors(kwargs, message):
     with pytest.raises(ParameterError, match=message):
-        VehicleParams(**kwargs)
+        replace(CAR, **kwargs)
 
 
 def test_sprung_geometry_is_consistent():

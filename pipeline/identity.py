@@ -1,0 +1,46 @@
+"""Run identity: a short hash of the physics configuration and of the code that simulates it.
+
+run_id = sha256 over the resolved physics groups (vehicle, tyre with the sha256 of its .tir
+file, diff, manoeuvre, driver, solver; not Hydra's paths or the launcher) and over the source
+of ``lsd_core`` and of ``pipeline/build.py`` (which maps the config to it). Same config and
+same code give the same id; any change to either gives a new one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig
+
+import lsd_core
+from pipeline import build
+from pipeline.storage import sha256_file
+
+RUN_ID_LENGTH = 16
+
+
+@lru_cache(maxsize=1)
+def code_digest() -> str:
+    """sha256 of the simulation code: every lsd_core module and pipeline/build.py."""
+    digest = hashlib.sha256()
+    files = [*sorted(Path(lsd_core.__file__).parent.glob("*.py")), Path(build.__file__)]
+    for path in files:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def physics_config(cfg: DictConfig) -> dict[str, Any]:
+    """The resolved physics groups as plain data, unset fields dropped, .tir file hashed."""
+    physics = {group: build.plain(cfg[group]) for group in build.PHYSICS_GROUPS}
+    physics["tyre"]["tir_sha256"] = sha256_file(build.tir_path(physics["tyre"]))
+    return physics
+
+
+def run_id(physics: dict[str, Any]) -> str:
+    """Short content hash of a physics config and the code digest."""
+    blob = json.dumps({"physics": physics, "code": code_digest()}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:RUN_ID_LENGTH]

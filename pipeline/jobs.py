@@ -1,0 +1,216 @@
+"""One study job (compose -> build -> simulate or reuse -> store) and the end-of-sweep summary.
+
+A job never raises in a multirun: bad input and failed simulations become a ``failed`` row,
+so every other job completes and the sweep summary is written (Hydra skips
+``on_multirun_end`` after a raising job). In a single run, bad input is one line on stderr and
+exit status 2 (the traceback with ``HYDRA_FULL_ERROR=1``); a failed simulation exits 1.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import platform
+import socket
+import subprocess
+import sys
+import time
+from datetime import UTC, datetime
+from functools import lru_cache
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from hydra.core.hydra_config import HydraConfig
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.experimental.callback import Callback
+from hydra.types import RunMode
+from hydra.utils import to_absolute_path
+from omegaconf import DictConfig, OmegaConf
+
+from lsd_core import ParameterError, TirFileError
+from pipeline import aggregate, storage
+from pipeline.build import PHYSICS_GROUPS, build_inputs
+from pipeline.identity import physics_config, run_id
+
+log = logging.getLogger("lsd_study")
+SUMMARY = "summary.parquet"
+JOBS_TOTAL = ".jobs_total"
+ROOT = Path(__file__).resolve().parent.parent
+#: Failed jobs of the last multirun in this process, filled by :class:`SweepSummary`.
+FAILED_JOBS: list[str] = []
+INPUT_ERRORS = (ParameterError, TirFileError, ValueError, TypeError)
+
+
+@lru_cache(maxsize=1)
+def environment() -> dict[str, Any]:
+    """Provenance that does not change within a process: code version, packages, host."""
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True,
+                                  timeout=10, check=True).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return "unknown"
+    packages = ("numpy", "scipy", "numba", "pyarrow", "hydra-core", "omegaconf")
+    return {
+        "git_commit": git("rev-parse", "HEAD"),
+        "git_dirty": git("status", "--porcelain", "--untracked-files=no") not in ("",),
+        "python": platform.python_version(),
+        "packages": {name: metadata.version(name) for name in packages},
+        "host": socket.gethostname(),
+    }
+
+
+def swept_overrides(cfg: DictConfig, task_overrides: list[str]) -> dict[str, Any]:
+    """The job's physics overrides, each with its value as composed (typed by the schema).
+
+    Group choices (``diff=vcp``) give the option name; presets, Hydra and storage keys are
+    left out.
+    """
+    values: dict[str, Any] = {}
+    for override in OverridesParser.create().parse_overrides(list(task_overrides)):
+        key = override.key_or_group
+        if key.split(".")[0] not in PHYSICS_GROUPS or override.is_delete():
+            continue
+        if "." in key:
+            value = OmegaConf.select(cfg, key)
+            values[key] = value if isinstance(value, int | float | str | bool) else str(value)
+        else:
+            values[key] = str(override.value())
+    return values
+
+
+def run_job(cfg: DictConfig) -> dict[str, Any]:
+    """Run or reuse one simulation, store it and write the job's ``summary.parquet`` row."""
+    started = time.perf_counter()
+    hydra_cfg = HydraConfig.get()
+    multirun = hydra_cfg.mode == RunMode.MULTIRUN
+    out_dir = Path(hydra_cfg.runtime.output_dir)
+    sweep_dir = Path(to_absolute_path(hydra_cfg.sweep.dir)) if multirun else out_dir
+    overrides = swept_overrides(cfg, hydra_cfg.overrides.task)
+    row: dict[str, Any] = {
+        "job": hydra_cfg.job.num if multirun else 0, "run_id": "", "status": "failed",
+        "error": "", "diff": cfg.diff.get("kind"), "manoeuvre": cfg.manoeuvre.get("kind"),
+        "speed_mps": _target_speed(cfg), "manoeuvre_time_s": math.nan,
+        "peak_lateral_acceleration_mps2": math.nan,
+        "lateral_acceleration_limit_mps2": math.nan, "max_path_error_m": math.nan,
+        "sim_wall_time_s": math.nan, "timeseries": "", "cache_hit": False,
+        **{k: v for k, v in overrides.items() if k not in ("diff", "manoeuvre")},
+    }
+    try:
+        row.update(_simulate_or_reuse(cfg, out_dir, sweep_dir))
+    except INPUT_ERRORS as err:
+        if not multirun:
+            if os.environ.get("HYDRA_FULL_ERROR") == "1":
+                raise
+            print(f"error: {err}", file=sys.stderr)
+            sys.exit(2)
+        row["error"] = str(err).splitlines()[0]
+    except Exception as err:  # a sweep must survive one bad point; the log has the trace
+        if not multirun:
+            raise
+        log.exception("job %s failed", row["job"])
+        row["error"] = f"internal error: {type(err).__name__}: {err}".splitlines()[0]
+    storage.write_table(storage.table_from_rows([row], row["run_id"]), out_dir / SUMMARY)
+    log.info(_progress_line(row, overrides, sweep_dir if multirun else None,
+                            time.perf_counter() - started))
+    if not multirun and row["status"] != "ok":
+        print(f"run failed: {row['error']}", file=sys.stderr)
+        sys.exit(1)
+    return row
+
+
+def _target_speed(cfg: DictConfig) -> float:
+    speed = cfg.manoeuvre.get("speed_mps") if cfg.manoeuvre.get("kind") == "corner" else None
+    return math.nan if speed is None else float(speed)
+
+
+def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[str, Any]:
+    inputs = build_inputs(cfg)
+    physics = physics_config(cfg)
+    rid = run_id(physics)
+    store = Path(to_absolute_path(cfg.store_dir))
+    cache_hit = not cfg.force and storage.is_stored(store, rid)
+    if not cache_hit:
+        if (store / rid).exists():
+            log.info("replacing stored run %s (%s)", rid, "force" if cfg.force else "corrupt")
+            storage.discard_run(store, rid)
+        result = inputs.simulate()
+        provenance = {**environment(), "started_utc": datetime.now(UTC).isoformat()}
+        storage.store_run(store, rid, result, physics, provenance)
+    run_dir = store / rid
+    provenance = storage.load_provenance(run_dir)
+    stored = storage.read_table(run_dir / storage.RESULT,
+                                provenance["sha256"][storage.RESULT]).to_pylist()[0]
+    for name in (storage.TIMESERIES, storage.RESULT, storage.PROVENANCE):
+        storage.link_or_copy(run_dir / name, out_dir / name)
+    return {
+        "run_id": rid, "status": stored["status"], "error": stored["error"],
+        "manoeuvre_time_s": stored["manoeuvre_time_s"],
+        "peak_lateral_acceleration_mps2": stored["peak_lateral_acceleration_mps2"],
+        "lateral_acceleration_limit_mps2": stored["lateral_acceleration_limit_mps2"],
+        "max_path_error_m": stored["max_path_error_m"],
+        "sim_wall_time_s": stored["sim_wall_time_s"],
+        "timeseries": (out_dir / storage.TIMESERIES).relative_to(sweep_dir).as_posix(),
+        "cache_hit": cache_hit,
+    }
+
+
+def _progress_line(row: dict[str, Any], overrides: dict[str, Any], sweep_dir: Path | None,
+                   wall_s: float) -> str:
+    total = "1" if sweep_dir is None else "?"
+    if sweep_dir is not None and (sweep_dir / JOBS_TOTAL).is_file():
+        total = (sweep_dir / JOBS_TOTAL).read_text().strip()
+    swept = " ".join(f"{k}={v}" for k, v in overrides.items())
+    if row["status"] == "ok":
+        if math.isnan(row["manoeuvre_time_s"]):
+            outcome = f"limit {row['lateral_acceleration_limit_mps2']:.2f} m/s^2"
+        else:
+            outcome = f"time {row['manoeuvre_time_s']:.3f} s"
+    else:
+        outcome = row["error"]
+    cache = " (cache hit)" if row["cache_hit"] else ""
+    return (f"job {row['job'] + 1} of {total} run_id={row['run_id'] or '-'} {swept}: "
+            f"{row['status']}, {outcome}{cache}, wall {wall_s:.2f} s")
+
+
+def count_jobs(config: DictConfig) -> int:
+    """Number of jobs of the basic sweeper: the product of the sweep lengths."""
+    params = {str(k): str(v) for k, v in (config.hydra.sweeper.get("params") or {}).items()}
+    parsed = OverridesParser.create().parse_overrides(
+        [f"{k}={v}" for k, v in params.items()])
+    sweeps = {o.key_or_group: o for o in parsed}
+    for o in OverridesParser.create().parse_overrides(list(config.hydra.overrides.task)):
+        sweeps[o.key_or_group] = o
+    lengths = [len(list(o.sweep_string_iterator())) if o.is_sweep_override() else 1
+               for o in sweeps.values()]
+    return math.prod(lengths) if lengths else 1
+
+
+class SweepSummary(Callback):
+    """Counts the jobs at the start of a multirun; writes the sweep summary at its end."""
+
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        storage.write_atomic(sweep_dir / JOBS_TOTAL,
+                             lambda tmp: Path(tmp).write_text(f"{count_jobs(config)}\n"))
+        FAILED_JOBS.clear()
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
+        table = aggregate.write_sweep_summary(sweep_dir)
+        failed = [r for r in table.to_pylist() if r["status"] != "ok"]
+        FAILED_JOBS[:] = [f"job {r['job'] + 1} (run_id={r['run_id'] or '-'}): {r['error']}"
+                          for r in failed]
+        log.info("sweep summary: %s (%d jobs, %d failed)", sweep_dir / SUMMARY,
+                 table.num_rows, len(failed))
+
+
+def exit_status() -> int:
+    """Exit status after ``run.py``: 1 (with the list on stderr) if any job failed."""
+    if FAILED_JOBS:
+        print(f"{len(FAILED_JOBS)} job(s) failed:", *FAILED_JOBS, sep="\n  ", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,66 @@
+"""Structured-config schemas, generated from the lsd_core parameter dataclasses.
+
+Each config group gets one schema in Hydra's ConfigStore (group ``schema/<group>``, merged
+first by ``conf/config.yaml``), so a misspelt key or a wrong type fails at composition with
+Hydra's own message. Range checks stay in lsd_core, where the parameters enter.
+
+- ``vehicle``, ``driver``, ``solver``: every field required (the YAML documents every value).
+- ``diff``: ``kind`` plus every plate and viscous-coupling field, optional: an option sets the
+  fields of its kind (``vcp`` both), and lsd_core rejects a field that its kind does not use.
+- ``manoeuvre``: every field optional; an option sets those of its kind.
+- ``tyre``: the .tir file and its scaling-factor overrides.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from dataclasses import MISSING, dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+
+from lsd_core.differential import PlateParams, ViscousParams
+from lsd_core.driver import DriverParams
+from lsd_core.manoeuvre import ManoeuvreParams
+from lsd_core.simulate import SolverParams
+from lsd_core.vehicle import VehicleParams
+
+
+@dataclass
+class TyreSchema:
+    tir_file: str = MISSING  # type: ignore[assignment]
+    scaling: dict[str, float] = field(default_factory=dict)
+
+
+def _schema(name: str, sources: tuple[type, ...], optional: bool,
+            extra: tuple[tuple[str, Any, Any], ...] = ()) -> type:
+    """A dataclass with the fields of ``sources`` (required, or Optional = None)."""
+    specs: list[tuple[str, Any, Any]] = list(extra)
+    for source in sources:
+        hints = typing.get_type_hints(source)
+        for f in dataclasses.fields(source):
+            kind = hints[f.name]
+            if optional:
+                specs.append((f.name, typing.Optional[kind], field(default=None)))  # noqa: UP045
+            else:
+                specs.append((f.name, kind, field(default=MISSING)))
+    return dataclasses.make_dataclass(name, specs)
+
+
+SCHEMAS: dict[str, type] = {
+    "vehicle": _schema("VehicleSchema", (VehicleParams,), optional=False),
+    "driver": _schema("DriverSchema", (DriverParams,), optional=False),
+    "solver": _schema("SolverSchema", (SolverParams,), optional=False),
+    "diff": _schema("DiffSchema", (PlateParams, ViscousParams), optional=True,
+                    extra=(("kind", str, field(default=MISSING)),)),
+    "manoeuvre": _schema("ManoeuvreSchema", (ManoeuvreParams,), optional=True),
+    "tyre": TyreSchema,
+}
+
+
+def register() -> None:
+    """Store every schema in Hydra's ConfigStore (idempotent)."""
+    store = ConfigStore.instance()
+    for group, schema in SCHEMAS.items():
+        store.store(group=f"schema/{group}", name=group, node=schema)

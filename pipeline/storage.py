@@ -1,0 +1,197 @@
+"""Result storage: Parquet files written atomically, a content-addressed run store, checksums.
+
+Store layout (``store_dir``, a config key; shared storage on a cluster)::
+
+    <store_dir>/<run_id>/timeseries.parquet   one row per logged step, SI units in names
+                         result.parquet       the run's summary numbers, one row
+                         provenance.json      config, versions, git, sha256 of both files
+
+A run directory is first written under a temporary name in ``store_dir`` and then renamed in
+one step, so a reader sees a complete run or none; ``provenance.json`` is its last file and
+carries the checksums that :func:`load_run` verifies. Two processes storing the same run id
+at once both succeed: the first rename wins and the second discards its copy.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Mapping
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from lsd_core.simulate import SimulationResult
+
+TIMESERIES, RESULT, PROVENANCE = "timeseries.parquet", "result.parquet", "provenance.json"
+_UNIT_SUFFIXES = (("_mps2", "m/s^2"), ("_radps", "rad/s"), ("_mps", "m/s"), ("_rad", "rad"),
+                  ("_nm", "N m"), ("_n", "N"), ("_s", "s"), ("_m", "m"))
+
+
+class StoreError(RuntimeError):
+    """A stored file that is missing, unreadable or fails its checksum; names the path."""
+
+
+def unit_of(column: str) -> str:
+    """The SI unit a column name carries in its suffix ('1' for a ratio, '' for flags)."""
+    for suffix, unit in _UNIT_SUFFIXES:
+        if column.endswith(suffix):
+            return unit
+    return "" if column in ("diff_locked", "gear") else "1"
+
+
+def sha256_file(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _tmp_path(path: Path) -> Path:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    return Path(tmp)
+
+
+def write_atomic(path: Path, write: Any) -> None:
+    """Call ``write(tmp_path)``, fsync, then rename onto ``path``; no partial file remains."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _tmp_path(path)
+    try:
+        write(tmp)
+        with open(tmp, "rb") as handle:
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        raise
+
+
+def write_table(table: pa.Table, path: Path) -> None:
+    """Write a Parquet file atomically (zstd, one row group)."""
+    write_atomic(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
+
+
+def write_json(data: Mapping[str, Any], path: Path) -> None:
+    text = json.dumps(data, indent=2, sort_keys=True, default=str) + "\n"
+    write_atomic(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def _metadata(run_id: str, config: Mapping[str, Any], units: Mapping[str, str]) -> dict:
+    return {b"run_id": run_id.encode(), b"units": json.dumps(units).encode(),
+            b"config": json.dumps(config, sort_keys=True).encode()}
+
+
+def timeseries_table(result: SimulationResult, run_id: str,
+                     config: Mapping[str, Any]) -> pa.Table:
+    """The time series as an Arrow table with units, run id and config in its metadata."""
+    table = pa.table(dict(result.channels))
+    units = {name: unit_of(name) for name in table.column_names}
+    return table.replace_schema_metadata(_metadata(run_id, config, units))
+
+
+def result_row(result: SimulationResult) -> dict[str, Any]:
+    """The run's summary numbers and counters as one flat row."""
+    row = asdict(result.summary)
+    row.update(steps=result.steps, derivative_evaluations=result.derivative_evaluations,
+               events=json.dumps(result.events))
+    return row
+
+
+def table_from_rows(rows: list[dict[str, Any]], run_id: str = "",
+                    config: Mapping[str, Any] | None = None) -> pa.Table:
+    table = pa.Table.from_pylist(rows)
+    units = {name: unit_of(name) for name in table.column_names}
+    return table.replace_schema_metadata(_metadata(run_id, config or {}, units))
+
+
+def store_run(store_dir: Path, run_id: str, result: SimulationResult,
+              config: Mapping[str, Any], provenance: Mapping[str, Any]) -> Path:
+    """Store one run under ``store_dir/run_id`` (atomically, see module docstring)."""
+    final = store_dir / run_id
+    store_dir.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(dir=store_dir, prefix=f".{run_id}.", suffix=".tmp"))
+    try:
+        write_table(timeseries_table(result, run_id, config), staging / TIMESERIES)
+        write_table(table_from_rows([result_row(result)], run_id, config), staging / RESULT)
+        checksums = {name: sha256_file(staging / name) for name in (TIMESERIES, RESULT)}
+        write_json({**provenance, "run_id": run_id, "config": config, "sha256": checksums},
+                   staging / PROVENANCE)
+        try:
+            os.rename(staging, final)
+        except OSError:
+            if not (final / PROVENANCE).is_file():
+                raise
+            shutil.rmtree(staging)  # stored meanwhile by another process
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return final
+
+
+def load_provenance(run_dir: Path) -> dict[str, Any]:
+    """The provenance of a stored run, after checking both files against its checksums."""
+    path = run_dir / PROVENANCE
+    try:
+        provenance = json.loads(path.read_text())
+        checksums = provenance["sha256"]
+    except (OSError, ValueError, KeyError) as err:
+        raise StoreError(f"{path}: unreadable provenance ({err})") from None
+    for name, expected in checksums.items():
+        file = run_dir / name
+        if not file.is_file():
+            raise StoreError(f"{file}: missing")
+        if sha256_file(file) != expected:
+            raise StoreError(f"{file}: checksum mismatch (altered or truncated)")
+    return provenance
+
+
+def is_stored(store_dir: Path, run_id: str) -> bool:
+    """True when the run is stored and passes its checksums."""
+    run_dir = store_dir / run_id
+    if not (run_dir / PROVENANCE).is_file():
+        return False
+    try:
+        load_provenance(run_dir)
+    except StoreError:
+        return False
+    return True
+
+
+def discard_run(store_dir: Path, run_id: str) -> None:
+    """Move a corrupt stored run aside (renamed, kept for inspection) so it can be redone."""
+    run_dir = store_dir / run_id
+    if run_dir.exists():
+        aside = Path(tempfile.mkdtemp(dir=store_dir, prefix=f".{run_id}.corrupt."))
+        os.rename(run_dir, aside / run_id)
+
+
+def read_table(path: Path, checksum: str | None = None) -> pa.Table:
+    """Read a Parquet file, checking its sha256 first when given; errors name the path."""
+    if checksum is not None and (not path.is_file() or sha256_file(path) != checksum):
+        raise StoreError(f"{path}: missing or checksum mismatch (altered or truncated)")
+    try:
+        return pq.read_table(path)
+    except (OSError, pa.ArrowException) as err:
+        raise StoreError(f"{path}: unreadable ({err})") from None
+
+
+def link_or_copy(source: Path, target: Path) -> None:
+    """Place ``source`` at ``target`` atomically (hard link where possible, else a copy)."""
+    def place(tmp: Path) -> None:
+        tmp.unlink()
+        try:
+            os.link(source, tmp)
+        except OSError:
+            shutil.copyfile(source, tmp)
+    write_atomic(target, place)
+

@@ -1,0 +1,190 @@
+"""The Hydra pipeline end to end: sweeps, stored results, failures, cache, resume, launchers."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from lsd_core.simulate import CHANNELS
+from pipeline import storage
+from pipeline.build import compose_config
+from pipeline.identity import physics_config, run_id
+
+ROOT = Path(__file__).resolve().parent.parent
+GRIP = ["tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45"]
+
+
+def run(args, tmp_path, check=True, timeout=600):
+    """``python run.py ARGS`` with its store and sweep under tmp_path."""
+    cmd = [sys.executable, "run.py", *args, f"store_dir={tmp_path / 'store'}"]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    if check and done.returncode != 0:
+        raise AssertionError(f"{cmd} exited {done.returncode}:\n{done.stderr[-3000:]}")
+    return done
+
+
+def summary(sweep_dir):
+    return pq.read_table(sweep_dir / "summary.parquet").to_pylist()
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("sweep")
+    done = run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *GRIP,
+                f"hydra.sweep.dir={tmp / 'sweep'}"], tmp)
+    return tmp, done
+
+
+def test_two_by_two_sweep_rows_columns_dtypes(sweep):
+    tmp, done = sweep
+    sweep_dir = tmp / "sweep"
+    table = pq.read_table(sweep_dir / "summary.parquet")
+    rows = table.to_pylist()
+    assert [r["job"] for r in rows] == [0, 1, 2, 3]
+    assert [(r["diff"], r["speed_mps"]) for r in rows] == [
+        ("open", 15.0), ("open", 27.5), ("vcp", 15.0), ("vcp", 27.5)]
+    assert all(r["status"] == "ok" and r["error"] == "" for r in rows)
+    assert all(r["manoeuvre"] == "corner" and r["manoeuvre.speed_mps"] == r["speed_mps"]
+               for r in rows)
+    for name, kind in (("manoeuvre_time_s", "double"), ("speed_mps", "double"),
+                       ("run_id", "string"), ("cache_hit", "bool"), ("job", "int64")):
+        assert str(table.schema.field(name).type) == kind, name
+    assert all(12.0 < r["manoeuvre_time_s"] < 14.0 for r in rows if r["speed_mps"] == 15.0)
+    assert len({r["run_id"] for r in rows}) == 4
+    for r in rows:
+        ts = pq.read_table(sweep_dir / r["timeseries"])
+        assert tuple(ts.column_names) == CHANNELS
+        assert ts.num_rows > 500
+        assert all(math.isfinite(v) for v in ts.column("speed_mps").to_pylist())
+        meta = ts.schema.metadata
+        assert meta[b"run_id"].decode() == r["run_id"]
+        assert b'"speed_mps": "m/s"' in meta[b"units"]
+    assert "job 4 of 4" in done.stderr + done.stdout
+
+
+def test_job_dirs_hold_results_and_provenance(sweep):
+    tmp, _ = sweep
+    job = tmp / "sweep" / "1"
+    for name in ("timeseries.parquet", "summary.parquet", "provenance.json", ".hydra"):
+        assert (job / name).exists(), name
+    provenance = storage.load_provenance(job)
+    assert provenance["run_id"] == summary(tmp / "sweep")[1]["run_id"]
+    assert len(provenance["git_commit"]) == 40 or provenance["git_commit"] == "unknown"
+    assert {"numpy", "numba", "pyarrow"} <= set(provenance["packages"])
+    assert provenance["config"]["diff"]["kind"] == "open"
+
+
+def test_rerun_hits_the_cache_and_force_recomputes(sweep):
+    tmp, _ = sweep
+    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *GRIP,
+         f"hydra.sweep.dir={tmp / 'again'}"], tmp)
+    first, again = summary(tmp / "sweep"), summary(tmp / "again")
+    assert all(r["cache_hit"] for r in again)
+    assert [r["run_id"] for r in again] == [r["run_id"] for r in first]
+    assert [r["manoeuvre_time_s"] for r in again] == [r["manoeuvre_time_s"] for r in first]
+    forced = run(["diff=open", "manoeuvre.speed_mps=15", *GRIP, "force=true",
+                  f"hydra.run.dir={tmp / 'forced'}"], tmp)
+    row = pq.read_table(tmp / "forced" / "summary.parquet").to_pylist()[0]
+    assert not row["cache_hit"] and row["run_id"] == first[0]["run_id"]
+    assert row["manoeuvre_time_s"] == first[0]["manoeuvre_time_s"]
+    assert "cache hit" not in forced.stderr
+    assert len(list((tmp / "store").glob("[!.]*"))) == 4
+
+
+def test_failing_job_gives_failed_row_and_exit_status(tmp_path):
+    done = run(["-m", "diff=open", "manoeuvre.speed_mps=15,40", *GRIP,
+                f"hydra.sweep.dir={tmp_path / 'sweep'}"], tmp_path, check=False)
+    assert done.returncode == 1
+    rows = summary(tmp_path / "sweep")
+    assert [r["status"] for r in rows] == ["ok", "failed"]
+    assert rows[1]["error"] == "path error exceeded" and math.isnan(rows[1]["manoeuvre_time_s"])
+    assert "1 job(s) failed" in done.stderr and "path error exceeded" in done.stderr
+    # the preload override is not a plate diff parameter of 'open': a failed row, not a crash
+    bad = run(["-m", "diff=open,plate", "diff.preload_n=-5", *GRIP,
+               f"hydra.sweep.dir={tmp_path / 'bad'}"], tmp_path, check=False)
+    rows = summary(tmp_path / "bad")
+    assert bad.returncode == 1 and [r["status"] for r in rows] == ["failed", "failed"]
+    assert rows[0]["error"].startswith("diff.preload_n=-5.0: not a parameter of diff kind")
+    assert rows[1]["error"].startswith("diff.preload_n=-5.0: must be >= 0 N")
+
+
+def test_single_run_bad_value_is_one_line_exit_2(tmp_path):
+    done = run(["diff.ramp_angle_drive_deg=95", f"hydra.run.dir={tmp_path / 'r'}"], tmp_path,
+               check=False)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        "error: diff.ramp_angle_drive_deg=95.0: must be between 0 and 84.2894 degrees "
+        "(excluding 0, excluding 84.2894)"]
+
+
+def test_resume_after_a_killed_sweep(tmp_path):
+    """Kill a sweep after its first job, re-run it into the same directory: nothing lost."""
+    sweep_dir = tmp_path / "sweep"
+    args = [sys.executable, "run.py", "-m", "diff=open,locked,plate,vc",
+            "manoeuvre.speed_mps=15", *GRIP, f"hydra.sweep.dir={sweep_dir}",
+            f"store_dir={tmp_path / 'store'}"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    while not (sweep_dir / "0" / "summary.parquet").exists():
+        assert proc.poll() is None and time.time() < deadline, "sweep ended before the kill"
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (sweep_dir / "summary.parquet").exists()
+    stored_before = {p.name for p in (tmp_path / "store").glob("[!.]*")}
+    assert stored_before  # the first job's run is in the store, complete
+    for stored in stored_before:
+        storage.load_provenance(tmp_path / "store" / stored)
+    done = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    rows = summary(sweep_dir)
+    assert [r["job"] for r in rows] == [0, 1, 2, 3]
+    assert all(r["status"] == "ok" for r in rows)
+    assert {r["run_id"] for r in rows if r["cache_hit"]} >= stored_before
+    assert len({r["run_id"] for r in rows}) == 4
+    assert not list((tmp_path / "store").glob(".*.tmp"))
+
+
+@pytest.mark.parametrize("launcher", [
+    ["hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2"],
+    ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10"],
+])
+def test_parallel_launchers(tmp_path, launcher):
+    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15", *GRIP, *launcher,
+         f"hydra.sweep.dir={tmp_path / 'sweep'}"], tmp_path)
+    rows = summary(tmp_path / "sweep")
+    assert [(r["job"], r["diff"], r["status"]) for r in rows] == [(0, "open", "ok"),
+                                                                    (1, "vcp", "ok")]
+
+
+def test_run_id_follows_physics_not_paths():
+    base = compose_config()
+    same = compose_config("store_dir=/elsewhere", "force=true")
+    other = compose_config("diff.preload_n=1500")
+    ids = [run_id(physics_config(c)) for c in (base, same, other)]
+    assert ids[0] == ids[1] != ids[2]
+    assert len(ids[0]) == 16
+
+
+def test_experiment_presets_compose_their_sweeps():
+    for name, sweep in (("table1", {"diff": "open,locked,plate,vc,vcp",
+                                    "manoeuvre.speed_mps": "15.0,27.5,28.0"}),
+                        ("skidpan", {"diff": "open,locked,plate,vc,vcp"})):
+        from hydra import compose, initialize_config_dir
+        from hydra.core.global_hydra import GlobalHydra
+
+        GlobalHydra.instance().clear()
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+            cfg = compose("config", overrides=[f"+experiment={name}"],
+                          return_hydra_config=True)
+        assert dict(cfg.hydra.sweeper.params) == sweep
+        assert cfg.manoeuvre.kind == ("corner" if name == "table1" else "skidpan")
