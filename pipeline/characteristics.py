@@ -13,10 +13,9 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from hydra import compose, initialize_config_dir
 
 from lsd_core.differential import KINDS, RPM_PER_RADPS, Differential
-from pipeline.build import CONF_DIR, differential_from_config
+from pipeline.build import compose_config, differential_from_config
 
 #: One colour per differential, used by every figure of the project.
 DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc": "#2ca02c",
@@ -25,12 +24,8 @@ DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc"
 
 def configured_differentials(overrides: tuple[str, ...] = ()) -> dict[str, Differential]:
     """Each ``diff`` option of ``conf/`` built into a :class:`Differential`."""
-    diffs = {}
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        for kind in KINDS:
-            cfg = compose(config_name="config", overrides=[f"diff={kind}", *overrides])
-            diffs[kind] = differential_from_config(cfg.diff)
-    return diffs
+    return {kind: differential_from_config(compose_config(f"diff={kind}", *overrides).diff)
+            for kind in KINDS}
 
 
 def plot_characteristics(diffs: dict[str, Differential], out_dir: Path) -> list[Path]:

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import pytest
+from helpers import DEVBOT
 from hydra.errors import ConfigCompositionException
 
-from lsd_core import ParameterError
+from lsd_core import MagicFormula, ParameterError
 from lsd_core.differential import KINDS
 from pipeline.build import CONF_DIR, build_inputs, differential_from_config, tyre_from_config
 from pipeline.characteristics import configured_differentials, plot_characteristics
@@ -35,9 +36,15 @@ def test_every_tyre_option_builds(compose_cfg, option):
 
 
 def test_slick_keeps_devbot_shape_with_slick_friction(compose_cfg):
-    tyre = tyre_from_config(compose_cfg("tyre=slick").tyre)
-    assert tyre.peak_friction(tyre.coefficients.FNOMIN) == pytest.approx((1.6, 1.6), rel=1e-3)
-    assert tyre.coefficients.PKY1 == -75.5
+    cfg = compose_cfg("tyre=slick")
+    tyre = tyre_from_config(cfg.tyre)
+    devbot = MagicFormula.from_tir(DEVBOT).coefficients
+    scaling = cfg.tyre.scaling
+    # at FNOMIN the peak friction is PDX1 LMUX and PDY1 LMUY; the fitted shape is the file's
+    assert tyre.peak_friction(tyre.coefficients.FNOMIN) == pytest.approx(
+        (devbot.PDX1 * scaling.LMUX, devbot.PDY1 * scaling.LMUY), rel=1e-12)
+    assert tyre.coefficients._replace(LMUX=devbot.LMUX, LMUY=devbot.LMUY) == devbot
+    assert 1.5 < devbot.PDY1 * scaling.LMUY < 2.0  # a dry racing slick
 
 
 def test_override_reaches_the_physics(compose_cfg):
