@@ -207,11 +207,15 @@ class PlateParams:
         for name in ("ramp_angle_drive_deg", "ramp_angle_coast_deg"):
             check_fields(self, self.prefix, {name: (0.0, limit, True, True, "degrees")})
 
+    def friction_coefficient(self, omega_d_radps):
+        """mu_p of [PAPER] Eq. 3 at a speed difference (rad/s)."""
+        return plate_friction_coefficient(omega_d_radps, self.c_mu1,
+                                          self.c_mu2_per_rpm * RPM_PER_RADPS, self.c_mu3)
+
     def locking_torque_nm(self, t_d_nm, omega_d_radps):
         """T_p of [PAPER] Eqs. 1-3: preload region below T_dd/T_dc, ramp region above."""
         t_d = np.asarray(t_d_nm, dtype=float)
-        mu_p = plate_friction_coefficient(omega_d_radps, self.c_mu1,
-                                          self.c_mu2_per_rpm * RPM_PER_RADPS, self.c_mu3)
+        mu_p = self.friction_coefficient(omega_d_radps)
         angle = np.radians(np.where(t_d >= 0.0, self.ramp_angle_drive_deg,
                                     self.ramp_angle_coast_deg))
         ro, ri, z = self.plate_outer_radius_m, self.plate_inner_radius_m, self.friction_faces
@@ -225,8 +229,7 @@ class PlateParams:
 
     def critical_torques_nm(self, omega_d_radps: float = 0.0) -> tuple[float, float]:
         """(T_dd, T_dc): drive (> 0) and coast (< 0) critical input torques at omega_d."""
-        mu_p = plate_friction_coefficient(omega_d_radps, self.c_mu1,
-                                          self.c_mu2_per_rpm * RPM_PER_RADPS, self.c_mu3)
+        mu_p = self.friction_coefficient(omega_d_radps)
         args = (self.ramp_friction, self.ramp_radius_m, mu_p, self.preload_n,
                 self.friction_faces, self.plate_outer_radius_m, self.plate_inner_radius_m,
                 self.housing_friction)

@@ -44,7 +44,12 @@ from lsd_core.driver import (
 from lsd_core.manoeuvre import ManoeuvreParams
 from lsd_core.params import ParameterError, check_fields
 from lsd_core.path import project
-from lsd_core.tyre import MagicFormula, mf_forces_scalar, peak_slip_ratio_scalar
+from lsd_core.tyre import (
+    MagicFormula,
+    mf_forces_scalar,
+    peak_friction_scalar,
+    peak_slip_ratio_scalar,
+)
 from lsd_core.vehicle import (
     A_ALPHA,
     A_AX,
@@ -90,6 +95,7 @@ CHANNELS = (
     *(f"fy_{w}_n" for w in WHEELS), *(f"fz_{w}_n" for w in WHEELS),
     "diff_input_torque_nm", "diff_locking_torque_nm", "diff_bias_torque_nm", "diff_locked",
     "diff_yaw_moment_nm", "total_yaw_moment_nm",
+    *(f"fx_peak_{w}_n" for w in WHEELS), *(f"fy_peak_{w}_n" for w in WHEELS),
 )
 N_CHANNELS = len(CHANNELS)
 
@@ -156,7 +162,9 @@ class SimulationResult:
 
 
 @jit
-def _log_row(row, t, state, aux, s, e, target, throttle, gear, mode, spool):
+def _log_row(row, tyre, t, state, aux, s, e, target, throttle, gear, mode, spool):
+    """One time-series row; the fx_peak/fy_peak channels are each tyre's pure-slip peak forces
+    at its current load (its friction limit, for the force-saturation figures)."""
     vx, vy = state[VX], state[VY]
     values = (t, state[X], state[Y], state[PSI], s, math.hypot(vx, vy), target, aux[A_AX],
               aux[A_AY], state[R], math.atan2(vy, max(abs(vx), 1e-9)), state[PHI],
@@ -178,6 +186,12 @@ def _log_row(row, t, state, aux, s, e, target, throttle, gear, mode, spool):
     row[k + 3] = 1.0 if mode == STUCK else 0.0
     row[k + 4] = aux[A_MDIFF]
     row[k + 5] = aux[A_MTOTAL]
+    k += 6
+    for i in range(4):
+        fz = max(aux[A_FZ + i], 1.0)
+        mu_x, mu_y = peak_friction_scalar(tyre, fz)
+        row[k + i] = mu_x * max(aux[A_FZ + i], 0.0)
+        row[k + 4 + i] = mu_y * max(aux[A_FZ + i], 0.0)
 
 
 @jit
@@ -299,7 +313,7 @@ def _run(c, tyre, state, path, driver_arrays, driver_scalars, overall_ratios, sp
         if not is_corner and not holding:
             limit_ay = abs(aux[A_AY]) if math.isnan(limit_ay) else max(limit_ay, abs(aux[A_AY]))
         if step % log_every == 0 and n_log < log.shape[0]:
-            _log_row(log[n_log], t, state, aux, s, e, target, throttle, gear, mode, spool)
+            _log_row(log[n_log], tyre, t, state, aux, s, e, target, throttle, gear, mode, spool)
             n_log += 1
         # RK4 stages with the inputs and the mode held
         for i in range(N_STATE):

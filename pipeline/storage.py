@@ -67,6 +67,7 @@ def write_atomic(path: Path, write: Any) -> None:
     tmp = _tmp_path(path)
     try:
         write(tmp)
+        os.chmod(tmp, 0o644)
         with open(tmp, "rb") as handle:
             os.fsync(handle.fileno())
         os.replace(tmp, path)
@@ -86,8 +87,13 @@ def write_json(data: Mapping[str, Any], path: Path) -> None:
     write_atomic(path, lambda tmp: Path(tmp).write_text(text))
 
 
-def _metadata(run_id: str, config: Mapping[str, Any], units: Mapping[str, str]) -> dict:
-    return {b"run_id": run_id.encode(), b"units": json.dumps(units).encode(),
+def units_json(columns: list[str]) -> bytes:
+    """The ``units`` Parquet metadata entry: {column: SI unit} as JSON."""
+    return json.dumps({name: unit_of(name) for name in columns}).encode()
+
+
+def _metadata(run_id: str, config: Mapping[str, Any], columns: list[str]) -> dict:
+    return {b"run_id": run_id.encode(), b"units": units_json(columns),
             b"config": json.dumps(config, sort_keys=True).encode()}
 
 
@@ -95,8 +101,7 @@ def timeseries_table(result: SimulationResult, run_id: str,
                      config: Mapping[str, Any]) -> pa.Table:
     """The time series as an Arrow table with units, run id and config in its metadata."""
     table = pa.table(dict(result.channels))
-    units = {name: unit_of(name) for name in table.column_names}
-    return table.replace_schema_metadata(_metadata(run_id, config, units))
+    return table.replace_schema_metadata(_metadata(run_id, config, table.column_names))
 
 
 def result_row(result: SimulationResult) -> dict[str, Any]:
@@ -110,8 +115,7 @@ def result_row(result: SimulationResult) -> dict[str, Any]:
 def table_from_rows(rows: list[dict[str, Any]], run_id: str = "",
                     config: Mapping[str, Any] | None = None) -> pa.Table:
     table = pa.Table.from_pylist(rows)
-    units = {name: unit_of(name) for name in table.column_names}
-    return table.replace_schema_metadata(_metadata(run_id, config or {}, units))
+    return table.replace_schema_metadata(_metadata(run_id, config or {}, table.column_names))
 
 
 def store_run(store_dir: Path, run_id: str, result: SimulationResult,

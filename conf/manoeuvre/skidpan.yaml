@@ -4,7 +4,7 @@
 kind: skidpan
 radius_m: 30.0              # skid pan radius
 direction: -1               # right-hand: the inner wheel is front right, as in [PAPER] Fig. 7
-initial_speed_mps: 10.0     # steady start at 3.3 m/s^2, well below the limit
+initial_speed_mps: 7.0      # steady start at 1.6 m/s^2, well below the limit
 hold_time_s: 4.0            # settle at the initial speed before the request
 acceleration_request_g: 0.2 # the paper's acceleration request
 path_error_limit_m: 0.2     # the paper's permitted path error; passing it ends the test

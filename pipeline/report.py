@@ -1,0 +1,544 @@
+"""The report: every figure and Table 1 regenerated from stored results, never simulating.
+
+``python -m pipeline.report SWEEP_DIR [SWEEP_DIR ...] --out DIR`` reads sweep summaries, the
+time series they point to (checked against their sha256 first) and a characteristics
+directory (``pipeline.characteristics``), and writes ``fig02`` ... ``fig11`` (PNG and SVG),
+``table1.csv|md|tex``, ``skidpan_limits.csv|md`` and ``report.html``. A missing, failed or
+corrupt run is a marked gap with a warning, never a silently shorter table. The same inputs
+give byte-identical files (no dates in figure metadata, fixed SVG ids).
+
+Sign conventions in the figures: steer and yaw moments are multiplied by the turn direction,
+so positive means into the turn; a negative differential yaw moment opposes the turn
+(understeer), as in the paper's figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import json
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from lsd_core.differential import KINDS, RPM_PER_RADPS
+from pipeline import characteristics, storage
+
+REFERENCE = Path(__file__).resolve().parent / "reference"
+SPEEDS_MPS = (15.0, 27.5, 28.0)
+T_D_PLOT_NM = 1500.0  # input torque range of the characteristic plots (~ first-gear maximum)
+#: One colour per differential, used by every figure.
+DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc": "#2ca02c",
+                "vcp": "#9467bd"}
+
+
+@dataclass
+class Study:
+    """What the report reads: run rows, their time series, characteristics, and gaps."""
+
+    runs: pd.DataFrame
+    characteristics: dict[str, pd.DataFrame] = field(default_factory=dict)
+    gaps: list[str] = field(default_factory=list)
+    _series: dict[str, pd.DataFrame] = field(default_factory=dict)
+
+    def run(self, manoeuvre: str, diff: str, speed: float | None = None) -> pd.Series | None:
+        """The first ok run of a kind (and corner speed), or None (recorded as a gap)."""
+        rows = self.runs[(self.runs["manoeuvre"] == manoeuvre) & (self.runs["diff"] == diff)]
+        if speed is not None:
+            rows = rows[np.isclose(rows["speed_mps"], speed)]
+        ok = rows[rows["status"] == "ok"]
+        if ok.empty:
+            return None
+        return ok.iloc[0]
+
+    def series(self, row: pd.Series) -> pd.DataFrame:
+        """The time series of a run, read once and verified against its stored checksum."""
+        key = row["timeseries_path"]
+        if key not in self._series:
+            self._series[key] = storage.read_table(Path(key), row["timeseries_sha256"]) \
+                .to_pandas()
+        return self._series[key]
+
+
+def load_study(dirs: list[Path]) -> Study:
+    """Read sweep directories and a characteristics directory; verify what is read."""
+    frames, gaps, chars = [], [], {}
+    for directory in dirs:
+        if (directory / characteristics.LOCKING).is_file():
+            chars.update(_load_characteristics(directory, gaps))
+            continue
+        summary = directory / "summary.parquet"
+        if not summary.is_file():
+            gaps.append(f"{directory}: no summary.parquet (not a sweep or characteristics "
+                        "directory)")
+            continue
+        frame = storage.read_table(summary).to_pandas()
+        paths, checksums = [], []
+        for _, row in frame.iterrows():
+            job_dir = (directory / row["timeseries"]).parent if row["timeseries"] else None
+            sha = None
+            if job_dir is not None:
+                try:
+                    sha = storage.load_provenance(job_dir)["sha256"][storage.TIMESERIES]
+                except storage.StoreError as err:
+                    gaps.append(f"corrupt run {row['run_id']} ({row['diff']}, "
+                                f"{row['manoeuvre']}): {err}")
+            paths.append(str(directory / row["timeseries"]) if sha else "")
+            checksums.append(sha)
+        frame["timeseries_path"], frame["timeseries_sha256"] = paths, checksums
+        frame.loc[frame["timeseries_sha256"].isna() & (frame["status"] == "ok"),
+                  "status"] = "corrupt"
+        frame["sweep"] = str(directory)
+        for _, row in frame[frame["status"] != "ok"].iterrows():
+            if row["status"] == "failed":
+                gaps.append(f"failed run {row['run_id'] or '-'} ({row['diff']}, "
+                            f"{row['manoeuvre']}, {row['speed_mps']} m/s): {row['error']}")
+        frames.append(frame)
+    runs = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
+        columns=["manoeuvre", "diff", "speed_mps", "status"])
+    return Study(runs, chars, gaps)
+
+
+def _load_characteristics(directory: Path, gaps: list[str]) -> dict[str, pd.DataFrame]:
+    try:
+        checksums = json.loads((directory / storage.PROVENANCE).read_text())["sha256"]
+        return {name: storage.read_table(directory / name, checksums[name]).to_pandas()
+                for name in (characteristics.LOCKING, characteristics.FRICTION,
+                             characteristics.VISCOSITY)}
+    except (OSError, KeyError, ValueError, storage.StoreError) as err:
+        gaps.append(f"characteristics in {directory}: {err}")
+        return {}
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures
+# ---------------------------------------------------------------------------------------------
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    matplotlib.rcParams.update({"svg.hashsalt": "lsd-study", "axes.grid": True,
+                                "grid.alpha": 0.3, "font.size": 9})
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, out: Path, name: str) -> list[Path]:
+    paths = []
+    for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None})):
+        path = out / f"{name}.{ext}"
+        storage.write_atomic(path, lambda tmp, e=ext, m=meta: fig.savefig(
+            tmp, format=e, dpi=120, metadata=m))
+        paths.append(path)
+    _pyplot().close(fig)
+    return paths
+
+
+def _missing(ax, names: list[str], study: Study, what: str) -> None:
+    if names:
+        text = f"missing: {', '.join(names)}"
+        ax.text(0.02, 0.02, text, transform=ax.transAxes, color="#b00000", fontsize=8)
+        study.gaps.append(f"{what}: {text}")
+
+
+def fig_plate(study: Study, out: Path) -> list[Path]:
+    """Fig. 2: (a) normalised plate locking torque vs input torque, (b) normalised mu_p."""
+    plt = _pyplot()
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    table = study.characteristics.get(characteristics.LOCKING)
+    friction = study.characteristics.get(characteristics.FRICTION)
+    if table is None or friction is None:
+        _missing(ax_a, ["characteristics"], study, "Fig. 2")
+    else:
+        plate = table[(table["diff"] == "plate") & (table["t_d_nm"].abs() <= T_D_PLOT_NM)]
+        t_max = plate["t_lock_nm"].max()
+        t_d_max = plate["t_d_nm"].abs().max()
+        for rpm, style in ((0.0, "-"), (10.0, "--"), (50.0, ":")):
+            w = plate["omega_d_radps"].unique()
+            w_sel = w[np.argmin(np.abs(w - rpm / RPM_PER_RADPS))]
+            cut = plate[plate["omega_d_radps"] == w_sel]
+            ax_a.plot(cut["t_d_nm"] / t_d_max, cut["t_lock_nm"] / t_max, style,
+                      color=DIFF_COLOURS["plate"],
+                      label=f"omega_d = {w_sel * RPM_PER_RADPS:.0f} rpm")
+        fr = friction[friction["diff"] == "plate"]
+        t_dd, t_dc = fr["t_dd_nm"].iloc[0], fr["t_dc_nm"].iloc[0]
+        ax_a.axvspan(t_dc / t_d_max, t_dd / t_d_max, color="0.85", label="preload region")
+        ax_a.set(xlabel=f"input torque T_d / {t_d_max:.0f} N m (drive > 0, coast < 0)",
+                 ylabel=f"locking torque T_p / {t_max:.0f} N m",
+                 title="(a) plate locking characteristic")
+        ax_a.legend()
+        rpm = fr["omega_d_radps"] * RPM_PER_RADPS
+        keep = rpm <= 300.0
+        ax_b.plot(rpm[keep], fr["mu_p"][keep] / fr["mu_p"].max(), color=DIFF_COLOURS["plate"])
+        ax_b.set(xlabel="speed difference omega_d (rpm)",
+                 ylabel=f"mu_p / {fr['mu_p'].max():.3f}",
+                 title="(b) plate friction coefficient, Eq. 3", ylim=(0, 1.05))
+    return _save(fig, out, "fig02")
+
+
+def fig_vc(study: Study, out: Path) -> list[Path]:
+    """Fig. 3: (a) normalised VC locking torque vs omega_d, (b) viscosity vs shear rate."""
+    plt = _pyplot()
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    table = study.characteristics.get(characteristics.LOCKING)
+    viscosity = study.characteristics.get(characteristics.VISCOSITY)
+    if table is None or viscosity is None:
+        _missing(ax_a, ["characteristics"], study, "Fig. 3")
+    else:
+        vc = table[(table["diff"] == "vc") & (table["t_d_nm"] == table["t_d_nm"].abs().min())]
+        rpm = vc["omega_d_radps"] * RPM_PER_RADPS
+        keep = rpm <= 300.0
+        t_max = vc["t_lock_nm"][keep].max()
+        ax_a.plot(rpm[keep], vc["t_lock_nm"][keep] / t_max, color=DIFF_COLOURS["vc"])
+        ax_a.set(xlabel="speed difference omega_d (rpm)",
+                 ylabel=f"locking torque T_vc / {t_max:.0f} N m",
+                 title="(a) viscous coupling locking characteristic, Eq. 4")
+        v = viscosity[viscosity["diff"] == "vc"]
+        ax_b.loglog(v["shear_rate_1ps"], v["viscosity_m2ps"] * 1e6, color=DIFF_COLOURS["vc"])
+        ax_b.set(xlabel="shear rate (1/s)", ylabel="kinematic viscosity (mm^2/s)",
+                 title="(b) VC fluid at 25 degC (Cross model)")
+    return _save(fig, out, "fig03")
+
+
+def fig_vcp(study: Study, out: Path) -> list[Path]:
+    """Fig. 4b: normalised VCP locking torque against omega_d at several input torques."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    table = study.characteristics.get(characteristics.LOCKING)
+    if table is None:
+        _missing(ax, ["characteristics"], study, "Fig. 4")
+    else:
+        vcp = table[table["diff"] == "vcp"]
+        grid = np.sort(vcp["t_d_nm"].unique())
+        rpm_limit = 300.0 / RPM_PER_RADPS
+        t_max = vcp[(vcp["omega_d_radps"] <= rpm_limit)
+                    & (vcp["t_d_nm"].abs() <= 1000.0)]["t_lock_nm"].max()
+        for t_in, style in ((-500.0, "-."), (0.0, ":"), (300.0, "--"), (1000.0, "-")):
+            t_sel = grid[np.argmin(np.abs(grid - t_in))]
+            cut = vcp[(vcp["t_d_nm"] == t_sel) & (vcp["omega_d_radps"] <= rpm_limit)]
+            ax.plot(cut["omega_d_radps"] * RPM_PER_RADPS, cut["t_lock_nm"] / t_max, style,
+                    color=DIFF_COLOURS["vcp"], label=f"T_d = {t_sel:.0f} N m")
+        ax.set(xlabel="speed difference omega_d (rpm)",
+               ylabel=f"locking torque T_vcp / {t_max:.0f} N m",
+               title="(b) VCP locking characteristic, Eqs. 5-6")
+        ax.legend()
+    return _save(fig, out, "fig04")
+
+
+def _direction(ts: pd.DataFrame) -> float:
+    """+1 for a left-hand manoeuvre, -1 for a right-hand one (from the yaw rate)."""
+    return 1.0 if ts["yaw_rate_radps"].mean() >= 0.0 else -1.0
+
+
+def _accelerating(ts: pd.DataFrame) -> pd.DataFrame:
+    """The skid pan's acceleration phase (after the steady hold at the initial speed)."""
+    return ts[ts["target_speed_mps"] > ts["target_speed_mps"].iloc[0]]
+
+
+def fig_skidpan(study: Study, out: Path) -> list[Path]:
+    """Fig. 6: (a) road wheel angle and (b) front wheel speed difference vs lateral accel."""
+    plt = _pyplot()
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    missing = []
+    for kind in KINDS:
+        row = study.run("skidpan", kind)
+        if row is None:
+            missing.append(kind)
+            continue
+        ts = _accelerating(study.series(row))
+        sign = _direction(ts)
+        ay = ts["lateral_acceleration_mps2"] * sign
+        ax_a.plot(ay, np.degrees(ts["road_wheel_angle_rad"] * sign), color=DIFF_COLOURS[kind],
+                  label=kind)
+        dw = (ts["wheel_speed_fl_radps"] - ts["wheel_speed_fr_radps"]) * RPM_PER_RADPS
+        ax_b.plot(ay, dw * -sign, color=DIFF_COLOURS[kind], label=kind)
+    ax_a.set(xlabel="lateral acceleration (m/s^2)", ylabel="road wheel angle (deg)",
+             title="(a) steer needed on the 30 m skid pan")
+    ax_b.set(xlabel="lateral acceleration (m/s^2)",
+             ylabel="outer - inner front wheel speed (rpm)",
+             title="(b) front wheel speed difference")
+    for ax in (ax_a, ax_b):
+        ax.set_xlim(left=0.0)
+        ax.legend()
+    _missing(ax_a, missing, study, "Fig. 6")
+    return _save(fig, out, "fig06")
+
+
+def fig_skidpan_vcp(study: Study, out: Path) -> list[Path]:
+    """Fig. 7: VCP on the skid pan, (a) front tyre loads, (b) front wheel speeds."""
+    plt = _pyplot()
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    row = study.run("skidpan", "vcp")
+    if row is None:
+        _missing(ax_a, ["vcp"], study, "Fig. 7")
+    else:
+        ts = _accelerating(study.series(row))
+        ay = ts["lateral_acceleration_mps2"] * _direction(ts)
+        for wheel, style in (("fl", "-"), ("fr", "--")):
+            ax_a.plot(ay, ts[f"fz_{wheel}_n"], style, color=DIFF_COLOURS["vcp"],
+                      label=f"{wheel.upper()}")
+            ax_b.plot(ay, ts[f"wheel_speed_{wheel}_radps"] * RPM_PER_RADPS, style,
+                      color=DIFF_COLOURS["vcp"], label=f"{wheel.upper()}")
+        ax_a.set(xlabel="lateral acceleration (m/s^2)", ylabel="tyre load (N)",
+                 title="(a) front tyre loads, VCP")
+        ax_b.set(xlabel="lateral acceleration (m/s^2)", ylabel="wheel speed (rpm)",
+                 title="(b) front wheel speeds, VCP")
+        for ax in (ax_a, ax_b):
+            ax.set_xlim(left=0.0)
+            ax.legend()
+    return _save(fig, out, "fig07")
+
+
+def fig_corner(study: Study, out: Path, speed: float, name: str) -> list[Path]:
+    """Figs. 8/10: steer, throttle, differential and total yaw moment vs time."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True, sharex=True)
+    missing = []
+    for kind in KINDS:
+        row = study.run("corner", kind, speed)
+        if row is None:
+            missing.append(kind)
+            continue
+        ts = study.series(row)
+        sign = _direction(ts)
+        t = ts["time_s"]
+        colour = DIFF_COLOURS[kind]
+        axes[0, 0].plot(t, np.degrees(ts["road_wheel_angle_rad"] * sign), color=colour,
+                        label=kind)
+        axes[0, 1].plot(t, ts["throttle"], color=colour, label=kind)
+        axes[1, 0].plot(t, ts["diff_yaw_moment_nm"] * sign, color=colour, label=kind)
+        axes[1, 1].plot(t, ts["total_yaw_moment_nm"] * sign / 1000.0, color=colour, label=kind)
+    labels = (("road wheel angle (deg)", "(a) road wheel angle"),
+              ("throttle (0-1)", "(b) throttle"),
+              ("differential yaw moment (N m)", "(c) differential yaw moment"),
+              ("total yaw moment (kN m)", "(d) total yaw moment"))
+    for ax, (ylabel, title) in zip(axes.flat, labels, strict=True):
+        ax.set(ylabel=ylabel, title=title)
+        ax.legend(fontsize=7)
+    for ax in axes[1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(f"Constant velocity corner, 50 m radius, {speed:g} m/s "
+                 "(moments > 0 into the turn)")
+    _missing(axes[0, 0], missing, study, f"Fig. {name[-2:]}")
+    return _save(fig, out, name)
+
+
+def fig_saturation(study: Study, out: Path, speed: float, name: str) -> list[Path]:
+    """Figs. 9/11: front tyre force saturation (force / its friction limit), open and VCP."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True, sharex=True,
+                             sharey=True)
+    missing = []
+    for r, kind in enumerate(("open", "vcp")):
+        row = study.run("corner", kind, speed)
+        if row is None:
+            missing.append(kind)
+            continue
+        ts = study.series(row)
+        for c, wheel in enumerate(("fl", "fr")):
+            ax = axes[r, c]
+            lat = ts[f"fy_{wheel}_n"].abs() / ts[f"fy_peak_{wheel}_n"].clip(lower=1.0)
+            lon = ts[f"fx_{wheel}_n"].abs() / ts[f"fx_peak_{wheel}_n"].clip(lower=1.0)
+            ax.plot(ts["time_s"], lat, color=DIFF_COLOURS[kind], label="lateral |Fy| / Fy,peak")
+            ax.plot(ts["time_s"], lon, "--", color=DIFF_COLOURS[kind],
+                    label="longitudinal |Fx| / Fx,peak")
+            ax.axhline(1.0, color="0.3", lw=0.8)
+            ax.set(title=f"({'abcd'[2 * r + c]}) {wheel.upper()} tyre, {kind}",
+                   ylabel="force / friction limit", ylim=(0, 1.2))
+            ax.legend(fontsize=7, loc="upper left")
+    for ax in axes[1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(f"Front tyre force saturation, {speed:g} m/s (FR is the inner tyre)")
+    _missing(axes[0, 0], missing, study, f"Fig. {name[-2:]}")
+    return _save(fig, out, name)
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+# ---------------------------------------------------------------------------------------------
+
+
+def table1(study: Study) -> pd.DataFrame:
+    """Table 1, long form: metric, speed, diff, ours, paper, ours - paper (NaN = missing)."""
+    paper = pd.read_csv(REFERENCE / "paper_table1.csv", comment="#")
+    rows = []
+    for _, ref in paper.iterrows():
+        for kind in KINDS:
+            run = study.run("corner", kind, ref["speed_mps"])
+            ours = math.nan if run is None else float(run[ref["metric"]])
+            rows.append({"metric": ref["metric"], "speed_mps": ref["speed_mps"], "diff": kind,
+                         "ours": ours, "paper": float(ref[kind]),
+                         "difference": ours - float(ref[kind])})
+    return pd.DataFrame(rows)
+
+
+def skidpan_limits(study: Study) -> pd.DataFrame:
+    paper = pd.read_csv(REFERENCE / "paper_skidpan.csv", comment="#").set_index("diff")
+    rows = []
+    for kind in KINDS:
+        run = study.run("skidpan", kind)
+        ours = math.nan if run is None else float(run["lateral_acceleration_limit_mps2"])
+        ref = float(paper["lateral_acceleration_limit_mps2"].get(kind, math.nan))
+        rows.append({"diff": kind, "ours": ours, "paper": ref, "difference": ours - ref})
+    return pd.DataFrame(rows)
+
+
+def _cell(value: float, digits: int) -> str:
+    return "missing" if math.isnan(value) else f"{value:.{digits}f}"
+
+
+def _wide(table: pd.DataFrame) -> list[list[str]]:
+    """Rows of the paper's layout: one line per metric and speed, ours (paper, diff) cells."""
+    lines = []
+    for (metric, speed), group in table.groupby(["metric", "speed_mps"], sort=False):
+        digits = 3 if metric == "manoeuvre_time_s" else 2
+        name = ("Manoeuvre time (s)" if metric == "manoeuvre_time_s"
+                else "Peak lateral acceleration (m/s^2)")
+        cells = [f"{_cell(r.ours, digits)} ({r.paper:.{digits}f}, "
+                 f"{'-' if math.isnan(r.difference) else f'{r.difference:+.{digits}f}'})"
+                 for r in group.itertuples()]
+        lines.append([f"{name}, {speed:g} m/s", *cells])
+    return lines
+
+
+def write_tables(study: Study, out: Path) -> dict[str, pd.DataFrame]:
+    t1, sp = table1(study), skidpan_limits(study)
+    for frame, name in ((t1, "table1"), (sp, "skidpan_limits")):
+        text = frame.to_csv(index=False, float_format="%.6g", lineterminator="\n")
+        storage.write_atomic(out / f"{name}.csv", lambda tmp, t=text: Path(tmp).write_text(t))
+    header = ["ours (paper, ours - paper)", *KINDS]
+    md = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    md += ["| " + " | ".join(line) + " |" for line in _wide(t1)]
+    tex = ["\\begin{tabular}{l" + "r" * len(KINDS) + "}", " & ".join(header) + " \\\\",
+           "\\hline"]
+    tex += [" & ".join(line).replace("^2", "$^2$") + " \\\\" for line in _wide(t1)]
+    tex.append("\\end{tabular}")
+    sp_md = ["| diff | ours (m/s^2) | paper (m/s^2) | ours - paper |", "|---|---|---|---|"]
+    sp_md += [f"| {r.diff} | {_cell(r.ours, 2)} | "
+              f"{'not stated' if math.isnan(r.paper) else f'{r.paper:.1f}'} | "
+              f"{'-' if math.isnan(r.difference) else f'{r.difference:+.2f}'} |"
+              for r in sp.itertuples()]
+    for name, lines in (("table1.md", md), ("table1.tex", tex), ("skidpan_limits.md", sp_md)):
+        text = "\n".join(lines) + "\n"
+        storage.write_atomic(out / name, lambda tmp, t=text: Path(tmp).write_text(t))
+    for frame, what in ((t1, "Table 1"), (sp, "skid pan limits")):
+        for r in frame[frame["ours"].isna()].itertuples():
+            study.gaps.append(f"{what}: no ok run for {r.diff}"
+                              + (f" at {r.speed_mps:g} m/s" if hasattr(r, "speed_mps") else ""))
+    return {"table1": t1, "skidpan": sp}
+
+
+# ---------------------------------------------------------------------------------------------
+# HTML
+# ---------------------------------------------------------------------------------------------
+
+CAPTIONS = {
+    "fig02": "Fig. 2 (a) normalised plate locking characteristic against input torque, drive "
+             "and coast, preload region shaded; (b) normalised plate friction against speed "
+             "difference.",
+    "fig03": "Fig. 3 (a) normalised viscous coupling locking characteristic; (b) viscosity of "
+             "the VC fluid against shear rate.",
+    "fig04": "Fig. 4 (b) normalised VCP locking characteristic at several input torques.",
+    "fig06": "Fig. 6 (a) road wheel angle and (b) front wheel speed difference against "
+             "lateral acceleration on the 30 m skid pan (0.2 g acceleration request).",
+    "fig07": "Fig. 7 (a) front tyre loads and (b) front wheel speeds of the VCP differential "
+             "on the skid pan.",
+    "fig08": "Fig. 8 road wheel angle, throttle, differential and total yaw moment, "
+             "15 m/s corner (sub-limit).",
+    "fig09": "Fig. 9 front tyre force saturation, open and VCP, 15 m/s.",
+    "fig10": "Fig. 10 as Fig. 8 at 27.5 m/s (on the limit).",
+    "fig11": "Fig. 11 as Fig. 9 at 27.5 m/s.",
+}
+
+
+def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path) -> Path:
+    esc = html.escape
+    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>lsd-study report"
+             "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 6px}"
+             ".gap{color:#b00000}</style></head><body><h1>lsd-study report</h1>"]
+    parts.append("<h2>Table 1: constant-velocity corner</h2><p>Each cell: ours (paper, "
+                 "ours - paper).</p>" + _html_table(["", *KINDS], _wide(tables["table1"])))
+    sp = tables["skidpan"]
+    parts.append("<h2>Skid pan lateral acceleration limits (m/s^2)</h2>" + _html_table(
+        ["diff", "ours", "paper", "ours - paper"],
+        [[r.diff, _cell(r.ours, 2), "not stated" if math.isnan(r.paper) else f"{r.paper:.1f}",
+          "-" if math.isnan(r.difference) else f"{r.difference:+.2f}"]
+         for r in sp.itertuples()]))
+    for name, caption in CAPTIONS.items():
+        parts.append(f"<figure><img src='{name}.png' width='100%'><figcaption>"
+                     f"{esc(caption)}</figcaption></figure>")
+    parts.append("<h2>Missing, failed and corrupt runs</h2>")
+    gaps = sorted(set(study.gaps))
+    parts.append("<ul>" + "".join(f"<li class='gap'>{esc(g)}</li>" for g in gaps) + "</ul>"
+                 if gaps else "<p>None.</p>")
+    parts.append("<h2>Provenance</h2>")
+    rows = []
+    for _, r in study.runs.iterrows():
+        commit, started = "-", "-"
+        if r.get("timeseries_path"):
+            prov = json.loads((Path(r["timeseries_path"]).parent / storage.PROVENANCE)
+                              .read_text())
+            commit = prov.get("git_commit", "-")[:12] + (" (dirty)" if prov.get("git_dirty")
+                                                          else "")
+            started = prov.get("started_utc", "-")
+        rows.append([r["sweep"], str(r["job"]), r["run_id"] or "-", r["diff"], r["manoeuvre"],
+                     "" if math.isnan(r["speed_mps"]) else f"{r['speed_mps']:g}", r["status"],
+                     commit, started])
+    parts.append(_html_table(["sweep", "job", "run id", "diff", "manoeuvre", "speed (m/s)",
+                              "status", "git commit", "simulated (UTC)"], rows))
+    parts.append("</body></html>\n")
+    path = out / "report.html"
+    text = "\n".join(parts)
+    storage.write_atomic(path, lambda tmp: Path(tmp).write_text(text))
+    return path
+
+
+def _html_table(header: list[str], rows: list[list[str]]) -> str:
+    esc = html.escape
+    head = "".join(f"<th>{esc(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{esc(str(c))}</td>" for c in row) + "</tr>"
+                   for row in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def write_report(dirs: list[Path], out: Path) -> list[Path]:
+    """Every figure, table and the HTML page from the stored results in ``dirs``."""
+    out.mkdir(parents=True, exist_ok=True)
+    study = load_study(dirs)
+    written = [*fig_plate(study, out), *fig_vc(study, out), *fig_vcp(study, out),
+               *fig_skidpan(study, out), *fig_skidpan_vcp(study, out),
+               *fig_corner(study, out, 15.0, "fig08"),
+               *fig_saturation(study, out, 15.0, "fig09"),
+               *fig_corner(study, out, 27.5, "fig10"),
+               *fig_saturation(study, out, 27.5, "fig11")]
+    tables = write_tables(study, out)
+    written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
+                                  "skidpan_limits.csv", "skidpan_limits.md")]
+    written.append(write_html(study, tables, out))
+    for gap in sorted(set(study.gaps)):
+        warnings.warn(gap, stacklevel=1)
+    return written
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("dirs", nargs="+", type=Path,
+                        help="sweep directories and a characteristics directory")
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args(argv)
+    warnings.simplefilter("always")
+    warnings.formatwarning = lambda message, *a, **k: f"warning: {message}\n"
+    for path in write_report(args.dirs, args.out):
+        print(path)
+
+
+if __name__ == "__main__":
+    main()
