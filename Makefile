@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint clean
+.PHONY: run test verify clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -14,13 +14,19 @@ $(STAMP): pyproject.toml
 
 STUDY := outputs/paper
 
-# The paper study: differential characteristics, Table 1's 15 corner runs and the 5 skid pan
-# runs. A run that fails (e.g. a speed the car cannot hold) is a result: it is listed and the
-# study goes on ("-"), so the failed rows reach the summaries.
-run: $(STAMP)  ## the main job: the paper study
+# The paper study: differential characteristics, Table 1's 15 corner runs, the 5 skid pan
+# runs, then the report from what is stored. A run that fails (e.g. a speed the car cannot
+# hold) is a result: it is listed and the study goes on ("-"), and the report marks the gap.
+run: $(STAMP)  ## the main job: the paper study and its report
 	$(BIN)/python -m pipeline.characteristics --out $(STUDY)/characteristics
 	-$(BIN)/python run.py -m +experiment=table1 hydra.sweep.dir=$(STUDY)/table1
 	-$(BIN)/python run.py -m +experiment=skidpan hydra.sweep.dir=$(STUDY)/skidpan
+	$(BIN)/python -m pipeline.report $(STUDY)/characteristics $(STUDY)/table1 \
+		$(STUDY)/skidpan --out $(STUDY)/report
+
+verify: $(STAMP)  ## re-simulate the stored paper study and compare it bit for bit
+	$(BIN)/python -m pipeline.verify $(STUDY)/table1
+	$(BIN)/python -m pipeline.verify $(STUDY)/skidpan
 
 test: $(STAMP)  ## lint, then the whole test suite
 	$(BIN)/python -m ruff check .

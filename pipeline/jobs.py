@@ -32,7 +32,7 @@ from omegaconf import DictConfig, OmegaConf
 from lsd_core import ParameterError, TirFileError
 from pipeline import aggregate, storage
 from pipeline.build import PHYSICS_GROUPS, build_inputs
-from pipeline.identity import physics_config, run_id
+from pipeline.identity import code_digest, physics_config, run_id
 
 log = logging.getLogger("lsd_study")
 SUMMARY = "summary.parquet"
@@ -54,6 +54,7 @@ def environment() -> dict[str, Any]:
             return "unknown"
     packages = ("numpy", "scipy", "numba", "pyarrow", "hydra-core", "omegaconf")
     return {
+        "code_digest": code_digest(),
         "git_commit": git("rev-parse", "HEAD"),
         "git_dirty": git("status", "--porcelain", "--untracked-files=no") not in ("",),
         "python": platform.python_version(),

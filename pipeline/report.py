@@ -411,7 +411,7 @@ def _wide(table: pd.DataFrame) -> list[list[str]]:
 def write_tables(study: Study, out: Path) -> dict[str, pd.DataFrame]:
     t1, sp = table1(study), skidpan_limits(study)
     for frame, name in ((t1, "table1"), (sp, "skidpan_limits")):
-        text = frame.to_csv(index=False, float_format="%.6g", lineterminator="\n")
+        text = frame.to_csv(index=False, lineterminator="\n")  # shortest exact repr
         storage.write_atomic(out / f"{name}.csv", lambda tmp, t=text: Path(tmp).write_text(t))
     header = ["ours (paper, ours - paper)", *KINDS]
     md = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]

@@ -1,0 +1,151 @@
+"""Report, reproducibility check and notebook, on a small stored study made here."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+from nbclient import NotebookClient
+
+from pipeline import report, storage
+
+ROOT = Path(__file__).resolve().parent.parent
+FIGURES = ("fig02", "fig03", "fig04", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11")
+PRESENT, ABSENT = ("open", "vcp"), ("locked", "plate", "vc")
+
+
+def run_py(*args):
+    subprocess.run([sys.executable, *args], cwd=ROOT, check=True, capture_output=True,
+                   text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    """Characteristics, a corner sweep (open, vcp at 15 and 27.5 m/s) and a skid pan sweep."""
+    tmp = tmp_path_factory.mktemp("study")
+    store = f"store_dir={tmp / 'store'}"
+    run_py("-m", "pipeline.characteristics", "--out", str(tmp / "characteristics"))
+    run_py("run.py", "-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", store,
+           f"hydra.sweep.dir={tmp / 'corner'}")
+    run_py("run.py", "-m", "diff=open,vcp", "manoeuvre=skidpan", store,
+           f"hydra.sweep.dir={tmp / 'skidpan'}")
+    return tmp
+
+
+def dirs(tmp):
+    return [tmp / "characteristics", tmp / "corner", tmp / "skidpan"]
+
+
+def test_report_writes_everything_and_is_byte_identical(study):
+    first = report.write_report(dirs(study), study / "report_a")
+    second = report.write_report(dirs(study), study / "report_b")
+    names = {p.name for p in first}
+    for fig in FIGURES:
+        assert {f"{fig}.png", f"{fig}.svg"} <= names
+    assert {"table1.csv", "table1.md", "table1.tex", "skidpan_limits.csv", "report.html"} <= names
+    for a, b in zip(first, second, strict=True):
+        assert a.stat().st_size > 0
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_tables_hold_the_stored_numbers_exactly(study):
+    out = study / "report_tables"
+    report.write_report(dirs(study), out)
+    table = pd.read_csv(out / "table1.csv")
+    runs = pq.read_table(study / "corner" / "summary.parquet").to_pandas()
+    for _, run in runs.iterrows():
+        for metric in ("manoeuvre_time_s", "peak_lateral_acceleration_mps2"):
+            cell = table[(table["diff"] == run["diff"]) & (table["metric"] == metric)
+                         & (table["speed_mps"] == run["speed_mps"])]
+            assert cell["ours"].iloc[0] == run[metric]
+            assert cell["difference"].iloc[0] == run[metric] - cell["paper"].iloc[0]
+    # missing runs are marked, not dropped: 30 cells whatever is stored
+    assert len(table) == 30
+    assert table[table["diff"].isin(ABSENT)]["ours"].isna().all()
+    assert table[(table["speed_mps"] == 28.0)]["ours"].isna().all()
+    assert "missing (7.097, -)" in (out / "table1.md").read_text()
+    limits = pd.read_csv(out / "skidpan_limits.csv").set_index("diff")
+    skid = pq.read_table(study / "skidpan" / "summary.parquet").to_pandas().set_index("diff")
+    assert limits.loc["open", "ours"] == skid.loc["open", "lateral_acceleration_limit_mps2"]
+    assert limits.loc["open", "paper"] == 14.9 and math.isnan(limits.loc["plate", "paper"])
+    page = (out / "report.html").read_text()
+    assert "no ok run for locked at 28 m/s" in page and "git commit" in page
+
+
+def test_every_figure_has_data_for_every_present_differential(study, monkeypatch):
+    figures = {}
+
+    def keep(fig, out, name):
+        figures[name] = fig
+        return []
+    monkeypatch.setattr(report, "_save", keep)
+    report.write_report(dirs(study), study / "report_figs")
+    for name in ("fig06", "fig08", "fig10"):
+        for ax in figures[name].axes:
+            labels = {line.get_label() for line in ax.get_lines()}
+            assert set(PRESENT) <= labels, (name, labels)
+            assert not labels & set(ABSENT)
+        texts = " ".join(t.get_text() for ax in figures[name].axes for t in ax.texts)
+        assert "missing: locked, plate, vc" in texts
+    for name in ("fig02", "fig03", "fig04", "fig07", "fig09", "fig11"):
+        assert all(ax.get_lines() for ax in figures[name].axes), name
+
+
+def test_corrupt_and_altered_results_are_caught(study):
+    sweep = study / "tampered"
+    shutil.copytree(study / "corner", sweep, copy_function=shutil.copyfile)
+    rows = pq.read_table(sweep / "summary.parquet").to_pylist()
+    # 1. truncate job 0's time series
+    truncated = sweep / rows[0]["timeseries"]
+    truncated.write_bytes(truncated.read_bytes()[:1000])
+    # 2. alter one stored number of job 1 and make its checksum match again
+    altered = sweep / rows[1]["timeseries"]
+    table = pq.read_table(altered).to_pandas()
+    table.loc[100, "fy_fl_n"] += 1.0
+    storage.write_table(storage.pa.Table.from_pandas(table, preserve_index=False), altered)
+    provenance_path = altered.parent / storage.PROVENANCE
+    provenance = json.loads(provenance_path.read_text())
+    provenance["sha256"][storage.TIMESERIES] = storage.sha256_file(altered)
+    storage.write_json(provenance, provenance_path)
+
+    done = subprocess.run([sys.executable, "-m", "pipeline.verify", str(sweep)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 1
+    lines = done.stdout.splitlines()
+    assert "MISMATCH" in lines[1] and "corrupt" in lines[1] and rows[0]["run_id"] in lines[1]
+    assert "MISMATCH" in lines[2] and "fy_fl_n" in lines[2]
+    assert " ok " in lines[3] and " ok " in lines[4]
+    # the report shows the truncated run as a gap, not as data
+    out = study / "report_tampered"
+    with pytest.warns(UserWarning, match="corrupt run"):
+        report.write_report([sweep], out)
+    table1 = pd.read_csv(out / "table1.csv")
+    cell = table1[(table1["diff"] == rows[0]["diff"]) & (table1["speed_mps"] == 15.0)]
+    assert cell["ours"].isna().all()
+
+
+def test_verify_passes_on_untouched_results(study):
+    done = subprocess.run([sys.executable, "-m", "pipeline.verify", str(study / "skidpan")],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "2 runs, 0 mismatched or corrupt" in done.stdout
+
+
+def test_notebook_runs_on_a_sweep(study, monkeypatch):
+    path = ROOT / "notebooks" / "analysis.ipynb"
+    stored = nbformat.read(path, as_version=4)
+    assert all(not c.get("outputs") for c in stored.cells if c.cell_type == "code")
+    monkeypatch.setenv("LSD_SWEEP_DIR", str(study / "corner"))
+    NotebookClient(stored, timeout=300, kernel_name="python3",
+                   resources={"metadata": {"path": str(ROOT)}}).execute()
+    printed = "".join(o.get("text", "") for c in stored.cells if c.cell_type == "code"
+                      for o in c.get("outputs", []))
+    assert "manoeuvre time (s): open" in printed
