@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import numpy as np
+import pyarrow.parquet as pq
 import pytest
 from helpers import DEVBOT
 from hydra.errors import ConfigCompositionException
 
 from lsd_core import MagicFormula, ParameterError
 from lsd_core.differential import KINDS
+from pipeline import storage
 from pipeline.build import CONF_DIR, build_inputs, differential_from_config, tyre_from_config
-from pipeline.characteristics import configured_differentials, plot_characteristics
+from pipeline.characteristics import configured_differentials, write_characteristics
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -94,12 +97,15 @@ def test_every_yaml_value_has_a_rationale():
                 assert "#" in line, f"{path.name}: {line}"
 
 
-def test_characteristics_figure_written_and_reproducible(tmp_path):
-    diffs = configured_differentials()
-    assert set(diffs) == set(KINDS)
-    first = plot_characteristics(diffs, tmp_path / "a")
-    second = plot_characteristics(diffs, tmp_path / "b")
+def test_characteristics_stored_as_the_simulation_tables(tmp_path):
+    first = write_characteristics(tmp_path / "a")
+    second = write_characteristics(tmp_path / "b")
     for a, b in zip(first, second, strict=True):
-        assert a.stat().st_size > 10_000
         assert a.read_bytes() == b.read_bytes()
-    assert not list((tmp_path / "a").glob("*.tmp*")) and len(list((tmp_path / "a").iterdir())) == 2
+    storage.load_provenance(tmp_path / "a")
+    tables = pq.read_table(tmp_path / "a" / "locking_tables.parquet").to_pandas()
+    assert set(tables["diff"]) == {"open", "plate", "vc", "vcp"}  # the spool has no table
+    vcp = configured_differentials()["vcp"].table()
+    stored = tables[tables["diff"] == "vcp"]["t_lock_nm"].to_numpy()
+    assert np.array_equal(stored, vcp.t_lock_nm.ravel())
+    assert not list((tmp_path / "a").glob(".*tmp"))
