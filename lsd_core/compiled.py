@@ -1,12 +1,40 @@
 """The one compilation setting of the hot loop: numba's ``njit``, cached, IEEE arithmetic.
 
-``cache=True`` keeps compiled code in ``__pycache__`` between processes; ``fastmath`` stays off
-and ``error_model="numpy"`` gives inf/nan rather than exceptions, so a compiled function
-returns the same bits as its Python source run under ``NUMBA_DISABLE_JIT=1``.
+``cache=True`` keeps compiled code between processes; ``fastmath`` stays off and
+``error_model="numpy"`` gives inf/nan rather than exceptions, so compiled code returns the
+same bits as its Python source run under ``NUMBA_DISABLE_JIT=1``.
+
+numba checks a cached function against its own source file only, not against the functions
+it calls in other files, so an edit to ``tyre.py`` would leave a stale ``vehicle.py`` cache.
+The cache therefore lives in a directory named by the digest of every lsd_core source file:
+any edit to any of them starts a fresh cache (``__pycache__/numba-<digest>`` of this package,
+or ``NUMBA_CACHE_DIR`` when set).
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
+import numba
 from numba import njit
 
+_HERE = Path(__file__).resolve().parent
+
+
+def source_digest() -> str:
+    """sha256 over the names and contents of every lsd_core source file."""
+    digest = hashlib.sha256()
+    for path in sorted(_HERE.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    numba.config.CACHE_DIR = str(_HERE / "__pycache__" / f"numba-{source_digest()[:16]}")
+
 jit = njit(cache=True, error_model="numpy")
+#: For small helpers that take the large coefficient tuple: inlined by numba into the caller,
+#: so the tuple is not copied at each call.
+jit_inline = njit(cache=True, error_model="numpy", inline="always")

@@ -36,7 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from lsd_core.compiled import jit
+from lsd_core.compiled import jit, jit_inline
 
 # --------------------------------------------------------------------------------------------
 # Coefficients
@@ -68,10 +68,13 @@ _SCALING_KEYS = _names(
 #: Coefficients MF 6.1 added that older MF 6.1 writers sometimes omit; 0 when absent.
 _OPTIONAL_ZERO_KEYS = _names("QBZ6")
 
-_FIELDS = ("MF61", *dict.fromkeys(_COMMON_KEYS + _MF52_KEYS + _MF61_KEYS + _SCALING_KEYS))
+_MZ_KEYS = tuple(k for k in _COMMON_KEYS + _MF61_KEYS if k.startswith(("QBZ", "QCZ", "QDZ", "QEZ",
+                                                                      "QHZ", "SSZ")))
+_FIELDS = ("MF61", "HAS_MZ", *dict.fromkeys(_COMMON_KEYS + _MF52_KEYS + _MF61_KEYS + _SCALING_KEYS))
 
 #: Named tuple of floats holding every coefficient the formulas use (field ``MF61`` is 1.0 for
-#: MF 6.1 and 0.0 for MF 5.2). Attribute names are the .tir key names.
+#: MF 6.1 and 0.0 for MF 5.2; ``HAS_MZ`` is 0.0 when every aligning-moment coefficient is 0,
+#: so Mz is identically zero and is not evaluated). Attribute names are the .tir key names.
 MFCoefficients = NamedTuple("MFCoefficients", [(name, float) for name in _FIELDS])
 
 _FITTYP_VERSIONS = {6: 0.0, 21: 0.0, 61: 1.0}
@@ -202,6 +205,7 @@ def coefficients_from_tir(path: str | Path) -> MFCoefficients:
         if not coeffs[name] > 0.0 and not (name == "QCZ1" and coeffs["QBZ1"] == 0.0):
             raise TirFileError(f"{path}:{lines.get(name, '?')}: {name}={coeffs[name]:g}: "
                                "must be > 0")
+    coeffs["HAS_MZ"] = 1.0 if any(coeffs[k] != 0.0 for k in _MZ_KEYS) else 0.0
     if mf61 and not coeffs["NOMPRES"] > 0.0:
         raise TirFileError(f"{path}: NOMPRES={coeffs['NOMPRES']:g}: must be > 0")
     return MFCoefficients(**coeffs)
@@ -225,6 +229,18 @@ def _sdiv(num: float, den: float) -> float:
 
 
 @jit
+def _cos_atan(x: float) -> float:
+    """cos(atan(x)) = 1 / sqrt(1 + x^2), without the two transcendental calls."""
+    return 1.0 / math.sqrt(1.0 + x * x)
+
+
+@jit
+def _sin_2atan(u: float) -> float:
+    """sin(2 atan(u)) = 2 u / (1 + u^2) (the MF 5.2 cornering-stiffness shape)."""
+    return 2.0 * u / (1.0 + u * u)
+
+
+@jit
 def magic_formula(x: float, b: float, c: float, d: float, e: float) -> float:
     """The Magic Formula y = D sin(C atan(B x - E (B x - atan(B x)))) [P06 eq. 4.49]."""
     bx = b * x
@@ -243,7 +259,7 @@ def _weighting(x: float, shift: float, b: float, c: float, e: float) -> float:
             / math.cos(c * math.atan(b0 - e * (b0 - math.atan(b0)))))
 
 
-@jit
+@jit_inline
 def _camber(p, gamma: float) -> tuple[float, float, float]:
     """Camber as each formula group uses it: (gamma_x, gamma_y, gamma_z).
 
@@ -256,7 +272,7 @@ def _camber(p, gamma: float) -> tuple[float, float, float]:
     return gamma * p.LGAX, gamma * p.LGAY, gamma * p.LGAZ
 
 
-@jit
+@jit_inline
 def _friction_scaling(p, slip_speed_mps: float) -> tuple[float, float, float, float]:
     """(LMUX*, LMUY*, LMUX', LMUY'): speed-dependent and degressive friction scaling.
 
@@ -273,13 +289,13 @@ def _friction_scaling(p, slip_speed_mps: float) -> tuple[float, float, float, fl
             a_mu * lmuy / (1.0 + (a_mu - 1.0) * lmuy))
 
 
-@jit
+@jit_inline
 def _pressure(p) -> float:
     """Normalised inflation pressure change dpi = (p - p0) / p0 (MF 6.1; 0 for MF 5.2)."""
     return (p.INFLPRES - p.NOMPRES) / p.NOMPRES if p.MF61 else 0.0
 
 
-@jit
+@jit_inline
 def _longitudinal_pure(p, fz, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p):
     """Pure-slip Fx0 and its parts [P06 4.E9-4.E18, P12 4.E9-4.E18].
 
@@ -300,7 +316,7 @@ def _longitudinal_pure(p, fz, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p):
     return magic_formula(kappa_x, bx, cx, dx, ex) + svx, bx, cx, dx, shx, kx
 
 
-@jit
+@jit_inline
 def _lateral_pure(p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
     """Pure-slip Fy0 and its parts [P06 4.E19-4.E30 (MF 5.2), P12 4.E19-4.E30 (MF 6.1)].
 
@@ -322,7 +338,7 @@ def _lateral_pure(p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
         shy = (p.PHY1 + p.PHY2 * dfz) * p.LHY + _sdiv(ky_g0 * gamma_y - svy_g, ky)
         camber_e = 1.0 + p.PEY5 * gamma_y**2
     else:
-        ky = (p.PKY1 * fz0 * math.sin(2.0 * math.atan(fz / (p.PKY2 * fz0)))
+        ky = (p.PKY1 * fz0 * _sin_2atan(fz / (p.PKY2 * fz0))
               * (1.0 - p.PKY3 * abs(gamma_y)) * p.LKY)
         svy = fz * (p.PVY1 + p.PVY2 * dfz + (p.PVY3 + p.PVY4 * dfz) * gamma_y) * p.LVY * lmuy_p
         shy = (p.PHY1 + p.PHY2 * dfz) * p.LHY + p.PHY3 * gamma_y
@@ -334,7 +350,7 @@ def _lateral_pure(p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
     return magic_formula(alpha_y, by, cy, dy, ey) + svy, by, cy, dy, muy, shy, svy, ky
 
 
-@jit
+@jit_inline
 def _aligning_moment(p, fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy_prime, fy,
                      by, cy, shy, svy, ky, kx, lmuy_s, sgn_vx):
     """Combined-slip aligning moment Mz = -t Fy' + Mzr + s Fx [P06 4.E31-4.E49, 4.E71-4.E78].
@@ -370,12 +386,12 @@ def _aligning_moment(p, fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy_pri
     alpha_r_eq = math.sqrt(alpha_r**2 + ratio) * _sgn(alpha_r)
     bta = bt * alpha_t_eq
     t = dt * math.cos(ct * math.atan(bta - et * (bta - math.atan(bta)))) * cos_a
-    mzr = dr * math.cos(math.atan(br * alpha_r_eq)) * cos_a
+    mzr = dr * _cos_atan(br * alpha_r_eq) * cos_a
     s = r0 * (p.SSZ1 + p.SSZ2 * (fy / fz0) + (p.SSZ3 + p.SSZ4 * dfz) * gamma_z) * p.LS
     return -t * fy_prime + mzr + s * fx
 
 
-@jit
+@jit_inline
 def mf_forces_scalar(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: float,
                      vx_mps: float) -> tuple[float, float, float]:
     """Steady-state combined-slip (Fx, Fy, Mz) of the Magic Formula at one point, ISO-W axes.
@@ -400,22 +416,24 @@ def mf_forces_scalar(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: 
     fy0, by, cy, _, muy, shy, svy, ky = _lateral_pure(p, fz_n, dfz, dpi, alpha_s, gamma_y,
                                                       lmuy_s, lmuy_p)
     # combined slip [P06 4.E50-4.E67]
-    bxa = (p.RBX1 + p.RBX3 * gamma_y**2) * math.cos(math.atan(p.RBX2 * kappa)) * p.LXAL
+    bxa = (p.RBX1 + p.RBX3 * gamma_y**2) * _cos_atan(p.RBX2 * kappa) * p.LXAL
     fx = _weighting(alpha_s, p.RHX1, bxa, p.RCX1, min(p.REX1 + p.REX2 * dfz, 1.0)) * fx0
-    byk = ((p.RBY1 + p.RBY4 * gamma_y**2) * math.cos(math.atan(p.RBY2 * (alpha_s - p.RBY3)))
+    byk = ((p.RBY1 + p.RBY4 * gamma_y**2) * _cos_atan(p.RBY2 * (alpha_s - p.RBY3))
            * p.LYKA)
     gyk = _weighting(kappa, p.RHY1 + p.RHY2 * dfz, byk, p.RCY1,
                      min(p.REY1 + p.REY2 * dfz, 1.0))
     dvyk = (muy * fz_n * (p.RVY1 + p.RVY2 * dfz + p.RVY3 * gamma_y)
-            * math.cos(math.atan(p.RVY4 * alpha_s)))
+            * _cos_atan(p.RVY4 * alpha_s))
     svyk = dvyk * math.sin(p.RVY5 * math.atan(p.RVY6 * kappa)) * p.LVYKA
     fy = gyk * fy0 + svyk
+    if not p.HAS_MZ:
+        return fx, fy, 0.0
     mz = _aligning_moment(p, fz_n, dfz, dpi, alpha_rad, alpha_s, kappa, gamma_z, fx,
                           fy - svyk, fy, by, cy, shy, svy, ky, kx, lmuy_s, sgn_vx)
     return fx, fy, mz
 
 
-@jit
+@jit_inline
 def mounted_tyre_forces(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: float,
                         vx_mps: float, mirrored: bool) -> tuple[float, float, float]:
     """:func:`mf_forces_scalar` for a tyre mounted on either side of the car.
@@ -437,7 +455,8 @@ def peak_slip_ratio_scalar(p, fz_n: float) -> float:
 
     The Magic Formula peaks where C atan(phi) = pi/2, i.e. phi = tan(pi / (2 C)) [P06 4.49];
     phi(x) = (1 - E) x + E atan(x) with x = Bx (kappa + SHx) is solved by Newton's method
-    (monotonic for E < 1, so 30 iterations from x = phi converge to round-off).
+    (monotonic for E < 1: from x = phi it converges to round-off within 8 iterations; it stops
+    when a step is below 1e-12 (1 + |x|), after 30 at most).
     Needs Cx > 1 (a force peak exists; checked when the file is read).
     """
     fz0 = p.FNOMIN * p.LFZO
@@ -449,7 +468,10 @@ def peak_slip_ratio_scalar(p, fz_n: float) -> float:
     target = math.tan(math.pi / (2.0 * cx))
     x = target
     for _ in range(30):
-        x -= ((1.0 - ex) * x + ex * math.atan(x) - target) / (1.0 - ex + ex / (1.0 + x * x))
+        step = ((1.0 - ex) * x + ex * math.atan(x) - target) / (1.0 - ex + ex / (1.0 + x * x))
+        x -= step
+        if abs(step) <= 1e-12 * (1.0 + abs(x)):
+            break
     return x / bx - shx
 
 

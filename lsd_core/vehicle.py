@@ -36,7 +36,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from lsd_core.compiled import jit
+from lsd_core.compiled import jit, jit_inline
 from lsd_core.differential import (
     bias_torque_nm,
     differential_input_torque_nm,
@@ -257,7 +257,7 @@ class VehicleParams:
                 np.array(self.engine_coast_torque_nm))
 
 
-@jit
+@jit_inline
 def engine_torque_nm(engine_speed_radps: float, throttle: float, speed_table: np.ndarray,
                      full_load_nm: np.ndarray, coast_nm: np.ndarray) -> float:
     """Engine torque: throttle-weighted blend of the full-load and coast (motoring) curves.
@@ -279,7 +279,7 @@ def engine_torque_nm(engine_speed_radps: float, throttle: float, speed_table: np
     return throttle * full + (1.0 - throttle) * coast
 
 
-@jit
+@jit_inline
 def static_loads_n(c: VehicleConstants, vx_mps: float) -> tuple[float, float]:
     """Front and rear axle loads (N) at rest plus aerodynamic downforce at ``vx_mps``."""
     down = c.half_rho_cla * vx_mps * vx_mps
@@ -289,7 +289,7 @@ def static_loads_n(c: VehicleConstants, vx_mps: float) -> tuple[float, float]:
             + (1.0 - c.downforce_front_fraction) * down)
 
 
-@jit
+@jit_inline
 def wheel_loads_n(c: VehicleConstants, state: np.ndarray, out: np.ndarray) -> None:
     """Vertical loads of the four wheels (N, FL FR RL RR) into ``out`` (see module docstring)."""
     vx = state[VX]

@@ -16,7 +16,7 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-import lsd_core
+from lsd_core.compiled import source_digest
 from pipeline import build
 from pipeline.storage import sha256_file
 
@@ -26,10 +26,8 @@ RUN_ID_LENGTH = 16
 @lru_cache(maxsize=1)
 def code_digest() -> str:
     """sha256 of the simulation code: every lsd_core module and pipeline/build.py."""
-    digest = hashlib.sha256()
-    files = [*sorted(Path(lsd_core.__file__).parent.glob("*.py")), Path(build.__file__)]
-    for path in files:
-        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    digest = hashlib.sha256(source_digest().encode())
+    digest.update(Path(build.__file__).read_bytes())
     return digest.hexdigest()
 
 
