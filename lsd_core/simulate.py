@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
-from scipy.optimize import brentq
 
 from lsd_core.compiled import jit
 from lsd_core.differential import STUCK, Differential, next_lock_mode
@@ -340,8 +339,21 @@ def _run(c, tyre, state, path, driver_arrays, driver_scalars, overall_ratios, sp
     return end, step, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay, max_error
 
 
-def _straight_line_start(vehicle: VehicleParams, tyre: MagicFormula, c, speed_mps: float,
-                         overall_ratio: float, engine: tuple) -> tuple[np.ndarray, float]:
+def _bisect(f, lo: float, hi: float) -> float:
+    """Root of an increasing f on [lo, hi] by bisection to round-off (deterministic)."""
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if f(mid) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _straight_line_start(tyre: MagicFormula, c, speed_mps: float, overall_ratio: float,
+                         engine: tuple) -> tuple[np.ndarray, float]:
     """State of steady straight running at ``speed_mps`` and the throttle that holds it."""
     state = np.zeros(N_STATE)
     state[VX] = speed_mps
@@ -355,8 +367,8 @@ def _straight_line_start(vehicle: VehicleParams, tyre: MagicFormula, c, speed_mp
     p = tyre.coefficients
     for i in range(4):
         target = fx_front if i < 2 else fx_rear[i - 2]
-        kappa = brentq(lambda k, fz=loads[i], f=target: mf_forces_scalar(
-            p, fz, k, 0.0, 0.0, speed_mps)[0] - f, -0.2, 0.2, xtol=1e-14)
+        kappa = _bisect(lambda k, fz=loads[i], f=target: mf_forces_scalar(
+            p, fz, k, 0.0, 0.0, speed_mps)[0] - f, -0.2, 0.2)
         state[W_FL + i] = speed_mps * (1.0 + kappa) / radius
     t_case = 2.0 * (fx_front * radius + rr[0] * radius)
     engine_speed = overall_ratio * state[W_FL]
@@ -378,7 +390,7 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
     path = manoeuvre.path()
     speed = manoeuvre.start_speed_mps
     gear = starting_gear(speed / c.wheel_radius_m, ratios, driver.upshift_rpm)
-    state, throttle = _straight_line_start(vehicle, tyre, c, speed, ratios[gear], engine)
+    state, throttle = _straight_line_start(tyre, c, speed, ratios[gear], engine)
     if not manoeuvre.is_corner:
         # start on the circle: kinematic yaw rate and steer, steady roll; the hold settles it
         yaw_rate = manoeuvre.direction * speed / manoeuvre.radius_m

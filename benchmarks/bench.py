@@ -1,0 +1,231 @@
+"""Benchmark suite: ``python benchmarks/bench.py [--quick] [--out DIR]`` (see the README).
+
+1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up;
+2. whole process: ``python run.py`` for that run, cold, split into import, composition,
+   simulation and storage;
+3. sweeps: the paper study (table1 + skidpan + report) from a cold store with the basic
+   launcher, and a 40-run sweep with joblib at n_jobs 1 and 2;
+4. scale: a 1,000-run design-of-experiments sweep (plate drive ramp angle x preload x speed)
+   with joblib at n_jobs 2, its aggregation and report (skipped with --quick);
+5. accuracy against cost: corner time and peak lateral acceleration against the step.
+
+Prints each table and writes them, with the machine's description, to DIR/benchmarks.json
+and DIR/benchmarks.md (default outputs/benchmarks). Speed is measured here, never asserted
+in tests.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from datetime import UTC, datetime
+from importlib import metadata
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PY = sys.executable
+
+
+def machine() -> dict:
+    cpu = platform.processor()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    packages = ("numpy", "scipy", "numba", "pandas", "pyarrow", "hydra-core", "matplotlib")
+    return {"date_utc": datetime.now(UTC).strftime("%Y-%m-%d"), "cpu": cpu,
+            "cores": os.cpu_count(), "python": platform.python_version(),
+            "packages": {p: metadata.version(p) for p in packages}}
+
+
+def timed(cmd: list[str], **kwargs) -> tuple[float, subprocess.CompletedProcess]:
+    start = time.perf_counter()
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, **kwargs)
+    wall = time.perf_counter() - start
+    if done.returncode not in (0, 1):  # 1: some runs failed, still a result
+        raise RuntimeError(f"{cmd} exited {done.returncode}: {done.stderr[-2000:]}")
+    return wall, done
+
+
+def single_run() -> dict:
+    from pipeline.build import compose_inputs
+
+    inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
+    start = time.perf_counter()
+    first = inputs.simulate()
+    first_call = time.perf_counter() - start
+    walls = []
+    for _ in range(7):
+        result = inputs.simulate()
+        walls.append(result.summary.sim_wall_time_s)
+    wall = statistics.median(walls)
+    simulated = result.summary.end_time_s
+    return {"simulated_s": simulated, "median_wall_s": wall, "real_time_factor": simulated / wall,
+            "first_call_s (compile or cache load)": first_call, "steps": result.steps,
+            "rhs_evaluations": result.derivative_evaluations, "dt_s": inputs.solver.dt_s,
+            "same_result_as_first": first.summary == result.summary.__class__(
+                **{**result.summary.__dict__, "sim_wall_time_s": first.summary.sim_wall_time_s})}
+
+
+SPLIT = r"""
+import time, json, sys
+t0 = time.perf_counter()
+from pathlib import Path
+from pipeline import schema, storage
+from pipeline.build import build_inputs, compose_config
+from pipeline.identity import physics_config, run_id
+t1 = time.perf_counter()
+cfg = compose_config("diff=vcp", "manoeuvre.speed_mps=27.5")
+t2 = time.perf_counter()
+result = build_inputs(cfg).simulate()
+t3 = time.perf_counter()
+physics = physics_config(cfg)
+storage.store_run(Path(sys.argv[1]), run_id(physics), result, physics, {})
+t4 = time.perf_counter()
+print(json.dumps({"import_s": t1 - t0, "composition_s": t2 - t1, "simulation_s": t3 - t2,
+                  "storage_s": t4 - t3}))
+"""
+
+
+def whole_process(tmp: Path) -> dict:
+    cmd = [PY, "run.py", "diff=vcp", "manoeuvre.speed_mps=27.5", f"store_dir={tmp / 's'}",
+           f"hydra.run.dir={tmp / 'run'}", "force=true"]
+    timed(cmd)  # numba cache warm
+    walls = [timed(cmd)[0] for _ in range(3)]
+    split = json.loads(timed([PY, "-c", SPLIT, str(tmp / "split")])[1].stdout)
+    interpreter = statistics.median(timed([PY, "-c", "pass"])[0] for _ in range(3))
+    return {"python run.py wall_s (median of 3)": statistics.median(walls),
+            "bare interpreter start_s": interpreter, **split}
+
+
+def sweep(args: list[str], tmp: Path, name: str) -> tuple[float, int]:
+    wall, _ = timed([PY, "run.py", "-m", *args, f"store_dir={tmp / (name + '-store')}",
+                        f"hydra.sweep.dir={tmp / name}"])
+    rows = len(list((tmp / name).glob("[0-9]*")))
+    return wall, rows
+
+
+def sweeps(tmp: Path) -> dict:
+    out = {}
+    start = time.perf_counter()
+    store = f"store_dir={tmp / 'paper-store'}"
+    timed([PY, "-m", "pipeline.characteristics", "--out", str(tmp / "chars")])
+    timed([PY, "run.py", "-m", "+experiment=table1", store, f"hydra.sweep.dir={tmp / 't1'}"])
+    timed([PY, "run.py", "-m", "+experiment=skidpan", store, f"hydra.sweep.dir={tmp / 'sp'}"])
+    timed([PY, "-m", "pipeline.report", str(tmp / "chars"), str(tmp / "t1"), str(tmp / "sp"),
+           "--out", str(tmp / "report")])
+    out["paper study + report, basic launcher, cold store_s"] = time.perf_counter() - start
+    grid = ["diff=plate", "diff.preload_n=0,500,1000,1500,2000,2500,3000,3500",
+            "manoeuvre.speed_mps=15,20,25,27,27.5"]
+    for n_jobs in (1, 2):
+        wall, _ = sweep([*grid, "hydra/launcher=joblib_local",
+                            f"hydra.launcher.n_jobs={n_jobs}"], tmp, f"forty-{n_jobs}")
+        out[f"40-run sweep, joblib n_jobs={n_jobs}_s"] = wall
+    out["speed-up 1 -> 2 workers"] = (out["40-run sweep, joblib n_jobs=1_s"]
+                                      / out["40-run sweep, joblib n_jobs=2_s"])
+    return out
+
+
+def scale(tmp: Path) -> dict:
+    angles = ",".join(str(a) for a in range(30, 80, 5))                 # 10 drive ramp angles
+    preloads = ",".join(str(p) for p in range(0, 5000, 500))            # 10 preloads
+    speeds = ",".join(f"{15 + 1.4 * i:.1f}" for i in range(10))         # 10 speeds, 15-27.6
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    wall, rows = sweep(["diff=plate", f"diff.ramp_angle_drive_deg={angles}",
+                        f"diff.preload_n={preloads}", f"manoeuvre.speed_mps={speeds}",
+                        "hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2"], tmp, "doe")
+    job_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    store = tmp / "doe-store"
+    stored = sum(p.stat().st_size for p in store.rglob("*") if p.is_file())
+    runs = len([p for p in store.iterdir() if not p.name.startswith(".")])
+    agg_wall, _ = timed([PY, "-m", "pipeline.aggregate", str(tmp / "doe")])
+    rep_wall, _ = timed([PY, "-m", "pipeline.report", str(tmp / "doe"), "--out",
+                         str(tmp / "doe-report")])
+    report_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return {"runs": rows, "wall_s": wall, "runs_per_s": rows / wall,
+            "peak RSS of the sweep's processes_MB": max(job_rss, before) / 1024,
+            "aggregation_s": agg_wall, "report_s": rep_wall,
+            "peak RSS incl. aggregation and report_MB": report_rss / 1024,
+            "stored bytes per run (store)": stored / max(runs, 1)}
+
+
+def accuracy() -> list[dict]:
+    from pipeline.build import compose_inputs
+
+    rows = []
+    for dt in (0.004, 0.002, 0.001, 0.0005, 0.00025):
+        log = "0.02" if dt > 0.002 else "0.01"
+        inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5", f"solver.dt_s={dt}",
+                                f"solver.log_interval_s={log}")
+        inputs.simulate()
+        s = inputs.simulate().summary
+        rows.append({"dt_ms": dt * 1e3, "manoeuvre_time_s": s.manoeuvre_time_s,
+                     "peak_lateral_acceleration_mps2": s.peak_lateral_acceleration_mps2,
+                     "wall_s": s.sim_wall_time_s})
+    ref = rows[-1]
+    for r in rows:
+        r["time_error_ms"] = (r["manoeuvre_time_s"] - ref["manoeuvre_time_s"]) * 1e3
+        r["peak_ay_error_mps2"] = (r["peak_lateral_acceleration_mps2"]
+                                   - ref["peak_lateral_acceleration_mps2"])
+    return rows
+
+
+def markdown(results: dict) -> str:
+    lines = [f"Machine: {results['machine']['cpu']}, {results['machine']['cores']} cores, "
+             f"Python {results['machine']['python']}, numba "
+             f"{results['machine']['packages']['numba']}; {results['machine']['date_utc']}.", ""]
+    for section in ("single_run", "whole_process", "sweeps", "scale"):
+        if section in results:
+            lines += [f"**{section.replace('_', ' ')}**", "", "| quantity | value |",
+                      "|---|---|"]
+            lines += [f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |"
+                      for k, v in results[section].items()]
+            lines.append("")
+    lines += ["**accuracy against cost** (27.5 m/s corner, VCP; errors against 0.25 ms)", "",
+              "| dt (ms) | time (s) | time error (ms) | peak a_y (m/s^2) | a_y error | wall (s) |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {r['dt_ms']:g} | {r['manoeuvre_time_s']:.5f} | {r['time_error_ms']:+.4f} | "
+              f"{r['peak_lateral_acceleration_mps2']:.4f} | {r['peak_ay_error_mps2']:+.5f} | "
+              f"{r['wall_s']:.4f} |" for r in results["accuracy"]]
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="skip the 1,000-run sweep")
+    parser.add_argument("--out", type=Path, default=ROOT / "outputs" / "benchmarks")
+    args = parser.parse_args()
+    sys.path.insert(0, str(ROOT))
+    results: dict = {"machine": machine()}
+    tmp = Path(tempfile.mkdtemp(prefix="lsd-bench-"))
+    try:
+        for name, run in (("single_run", single_run), ("whole_process",
+                                                        lambda: whole_process(tmp)),
+                          ("sweeps", lambda: sweeps(tmp)), ("accuracy", accuracy)):
+            results[name] = run()
+            print(name, json.dumps(results[name], indent=1, default=str), flush=True)
+        if not args.quick:
+            results["scale"] = scale(tmp)
+            print("scale", json.dumps(results["scale"], indent=1), flush=True)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "benchmarks.json").write_text(json.dumps(results, indent=1, default=str))
+    (args.out / "benchmarks.md").write_text(markdown(results))
+    print(markdown(results))
+
+
+if __name__ == "__main__":
+    main()
