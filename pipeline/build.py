@@ -6,7 +6,7 @@
 
 from __future__ import annotations
 
-from dataclasses import MISSING, dataclass, fields, replace
+from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -40,9 +40,6 @@ class RunInputs:
     def simulate(self) -> SimulationResult:
         return simulate(self.vehicle, self.tyre, self.diff, self.driver, self.manoeuvre,
                         self.solver)
-
-    def replace(self, **changes: Any) -> RunInputs:
-        return replace(self, **changes)
 
 
 def plain(node: DictConfig | dict[str, Any]) -> dict[str, Any]:
