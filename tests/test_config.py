@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -109,3 +112,13 @@ def test_characteristics_stored_as_the_simulation_tables(tmp_path):
     stored = tables[tables["diff"] == "vcp"]["t_lock_nm"].to_numpy()
     assert np.array_equal(stored, vcp.t_lock_nm.ravel())
     assert not list((tmp_path / "a").glob(".*tmp"))
+
+
+def test_lsd_core_imports_only_numerics():
+    """lsd_core is the physics: numpy, scipy and numba, no Hydra, pandas, pyarrow, matplotlib."""
+    code = ("import sys, lsd_core, lsd_core.simulate, lsd_core.manoeuvre; "
+            "print(sorted({m.split('.')[0] for m in sys.modules}))")
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True).stdout
+    for forbidden in ("hydra", "omegaconf", "pandas", "pyarrow", "matplotlib"):
+        assert f"'{forbidden}'" not in loaded, forbidden
