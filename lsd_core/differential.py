@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from functools import lru_cache
 from typing import Any, ClassVar
 
 import numpy as np
@@ -395,13 +396,26 @@ class Differential:
 
     def table(self, t_d_max_nm: float = 5000.0, omega_d_max_radps: float = 150.0,
               n_t_d: int = 401, n_omega_d: int = 601) -> LockingTable:
-        """Tabulate :meth:`locking_torque_nm` on a uniform grid (T_d symmetric about 0)."""
-        t_d = np.linspace(-t_d_max_nm, t_d_max_nm, n_t_d)
-        omega = np.linspace(0.0, omega_d_max_radps, n_omega_d)
-        if self.kind == "locked":
-            return LockingTable(t_d, omega, np.zeros((n_t_d, n_omega_d)), spool=True)
-        values = self.locking_torque_nm(t_d[:, None], omega[None, :])
-        return LockingTable(t_d, omega, np.ascontiguousarray(values))
+        """Tabulate :meth:`locking_torque_nm` on a uniform grid (T_d symmetric about 0).
+
+        Tables are kept per parameter set (read-only arrays), so a sweep that runs the same
+        differential again reuses its table.
+        """
+        return _tabulate(self, t_d_max_nm, omega_d_max_radps, n_t_d, n_omega_d)
+
+
+@lru_cache(maxsize=64)
+def _tabulate(diff: Differential, t_d_max_nm: float, omega_d_max_radps: float, n_t_d: int,
+              n_omega_d: int) -> LockingTable:
+    t_d = np.linspace(-t_d_max_nm, t_d_max_nm, n_t_d)
+    omega = np.linspace(0.0, omega_d_max_radps, n_omega_d)
+    if diff.kind == "locked":
+        values = np.zeros((n_t_d, n_omega_d))
+    else:
+        values = np.ascontiguousarray(diff.locking_torque_nm(t_d[:, None], omega[None, :]))
+    for array in (t_d, omega, values):
+        array.setflags(write=False)
+    return LockingTable(t_d, omega, values, spool=diff.kind == "locked")
 
 
 # --------------------------------------------------------------------------------------------
