@@ -5,9 +5,14 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import pytest
+from hypothesis import settings
 from omegaconf import DictConfig
 
 from pipeline.build import compose_config
+
+# Property tests draw the same examples on every run: a green CI stays green for the same code.
+settings.register_profile("deterministic", derandomize=True)
+settings.load_profile("deterministic")
 
 
 @pytest.fixture

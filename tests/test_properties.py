@@ -80,10 +80,16 @@ def test_tyre_forces_bounded_by_friction(fz, kappa, alpha):
 @settings(max_examples=200, deadline=None)
 @given(fz=st.floats(500.0, 10000.0), kappa=st.floats(-0.8, 0.8), alpha=st.floats(-0.4, 0.4))
 def test_combined_slip_never_above_pure_slip_longitudinally(fz, kappa, alpha):
+    """|Fx| <= |Fx0| / Gxa0; the sign of Fx0 is kept except where Fx has all but vanished.
+
+    With RCX1 > 1 the weighting cos(C atan(B alpha_s ...)) turns slightly negative at extreme
+    slip angles (C atan(.) > pi/2), a property of the Magic Formula as fitted: there Fx is a
+    fraction of a per cent of Fx0 and may change sign.
+    """
     p = TYRE.coefficients
     fx = mf_forces_scalar(p, fz, kappa, alpha, 0.0, 20.0)[0]
     fx0 = mf_forces_scalar(p, fz, kappa, 0.0, 0.0, 20.0)[0]
     bxa = p.RBX1 / math.sqrt(1.0 + (p.RBX2 * kappa) ** 2) * p.LXAL
     g0 = math.cos(p.RCX1 * math.atan(bxa * p.RHX1))
     assert abs(fx) <= abs(fx0) / g0 + 1e-9
-    assert np.sign(fx) == np.sign(fx0) or fx == 0.0
+    assert np.sign(fx) == np.sign(fx0) or abs(fx) <= 0.01 * abs(fx0)
