@@ -132,18 +132,16 @@ def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[
     physics = physics_config(cfg)
     rid = run_id(physics)
     store = Path(to_absolute_path(cfg.store_dir))
-    cache_hit = not cfg.force and storage.is_stored(store, rid)
+    run_dir = store / rid
+    cache_hit = not cfg.force and storage.verified_provenance(run_dir) is not None
     if not cache_hit:
-        if (store / rid).exists():
+        if run_dir.exists():
             log.info("replacing stored run %s (%s)", rid, "force" if cfg.force else "corrupt")
             storage.discard_run(store, rid)
         result = inputs.simulate()
-        provenance = {**environment(), "started_utc": datetime.now(UTC).isoformat()}
-        storage.store_run(store, rid, result, physics, provenance)
-    run_dir = store / rid
-    provenance = storage.load_provenance(run_dir)
-    stored = storage.read_table(run_dir / storage.RESULT,
-                                provenance["sha256"][storage.RESULT]).to_pylist()[0]
+        storage.store_run(store, rid, result, physics, {
+            **environment(), "started_utc": datetime.now(UTC).isoformat()})
+    stored = storage.read_table(run_dir / storage.RESULT).to_pylist()[0]  # checksum verified
     for name in (storage.TIMESERIES, storage.RESULT, storage.PROVENANCE):
         storage.link_or_copy(run_dir / name, out_dir / name)
     return {

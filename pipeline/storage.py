@@ -159,16 +159,14 @@ def load_provenance(run_dir: Path) -> dict[str, Any]:
     return provenance
 
 
-def is_stored(store_dir: Path, run_id: str) -> bool:
-    """True when the run is stored and passes its checksums."""
-    run_dir = store_dir / run_id
+def verified_provenance(run_dir: Path) -> dict[str, Any] | None:
+    """The provenance of a stored run that passes its checksums; None if absent or corrupt."""
     if not (run_dir / PROVENANCE).is_file():
-        return False
+        return None
     try:
-        load_provenance(run_dir)
+        return load_provenance(run_dir)
     except StoreError:
-        return False
-    return True
+        return None
 
 
 def discard_run(store_dir: Path, run_id: str) -> None:
