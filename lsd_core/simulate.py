@@ -66,6 +66,7 @@ from lsd_core.vehicle import (
     A_TLOCK,
     A_TROAD,
     AYF,
+    GRAVITY_MPS2,
     N_AUX,
     N_STATE,
     PHI,
@@ -360,8 +361,8 @@ def _straight_line_start(tyre: MagicFormula, c, speed_mps: float, overall_ratio:
     loads = np.empty(4)
     wheel_loads_n(c, state, loads)
     radius = c.wheel_radius_m
-    drag = c.half_rho_cda * speed_mps**2
-    rr = c.rolling_resistance * loads
+    drag = c.drag_coefficient_kgpm * speed_mps**2
+    rr = c.rolling_resistance_coefficient * loads
     fx_rear = -rr[2:]  # free-rolling rear tyres push back by their rolling resistance
     fx_front = 0.5 * (drag - fx_rear.sum())
     p = tyre.coefficients
@@ -398,8 +399,8 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
         state[STEER] = manoeuvre.direction * vehicle.wheelbase_m / manoeuvre.radius_m
         state[AYF] = speed * yaw_rate
         ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
-        state[PHI] = ms_hs * state[AYF] / (c.roll_stiffness_front + c.roll_stiffness_rear
-                                           - ms_hs * 9.80665)
+        roll_stiffness = c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad
+        state[PHI] = ms_hs * state[AYF] / (roll_stiffness - ms_hs * GRAVITY_MPS2)
         for i in range(4):
             half_track = 0.5 * (c.track_front_m if i < 2 else c.track_rear_m)
             y_i = half_track if i % 2 == 0 else -half_track

@@ -80,18 +80,18 @@ class VehicleConstants(NamedTuple):
     sprung_height_above_axis_m: float
     track_front_m: float
     track_rear_m: float
-    roll_stiffness_front: float
-    roll_stiffness_rear: float
-    roll_damping_front: float
-    roll_damping_rear: float
+    roll_stiffness_front_nmprad: float
+    roll_stiffness_rear_nmprad: float
+    roll_damping_front_nmsprad: float
+    roll_damping_rear_nmsprad: float
     roll_centre_front_m: float
     roll_centre_rear_m: float
-    half_rho_cda: float
-    half_rho_cla: float
+    drag_coefficient_kgpm: float  # 0.5 rho Cd A: drag force = this * v^2
+    downforce_coefficient_kgpm: float  # 0.5 rho (-Cl) A: downforce = this * v^2
     downforce_front_fraction: float
     wheel_inertia_kgm2: float
     wheel_radius_m: float
-    rolling_resistance: float
+    rolling_resistance_coefficient: float
     engine_inertia_kgm2: float
     driveline_efficiency: float
     filter_time_constant_s: float
@@ -101,7 +101,7 @@ class VehicleConstants(NamedTuple):
 
 @dataclass(frozen=True)
 class VehicleParams:
-    """A front-wheel-drive saloon racing car (defaults: a plausible touring car).
+    """A front-wheel-drive saloon racing car (values: conf/vehicle/).
 
     Config units at the edge: engine speed in rpm. Every field is validated on creation.
     """
@@ -234,17 +234,17 @@ class VehicleParams:
             cg_to_front_m=a, cg_to_rear_m=b, wheelbase_m=self.wheelbase_m,
             cg_height_m=self.cg_height_m, sprung_height_above_axis_m=h_s,
             track_front_m=self.track_front_m, track_rear_m=self.track_rear_m,
-            roll_stiffness_front=k_front * self.roll_stiffness_nmprad,
-            roll_stiffness_rear=(1.0 - k_front) * self.roll_stiffness_nmprad,
-            roll_damping_front=k_front * self.roll_damping_nmsprad,
-            roll_damping_rear=(1.0 - k_front) * self.roll_damping_nmsprad,
+            roll_stiffness_front_nmprad=k_front * self.roll_stiffness_nmprad,
+            roll_stiffness_rear_nmprad=(1.0 - k_front) * self.roll_stiffness_nmprad,
+            roll_damping_front_nmsprad=k_front * self.roll_damping_nmsprad,
+            roll_damping_rear_nmsprad=(1.0 - k_front) * self.roll_damping_nmsprad,
             roll_centre_front_m=self.roll_centre_height_front_m,
             roll_centre_rear_m=self.roll_centre_height_rear_m,
-            half_rho_cda=0.5 * self.air_density_kgpm3 * self.drag_area_m2,
-            half_rho_cla=0.5 * self.air_density_kgpm3 * self.lift_area_m2,
+            drag_coefficient_kgpm=0.5 * self.air_density_kgpm3 * self.drag_area_m2,
+            downforce_coefficient_kgpm=0.5 * self.air_density_kgpm3 * self.lift_area_m2,
             downforce_front_fraction=self.downforce_front_fraction,
             wheel_inertia_kgm2=self.wheel_inertia_kgm2, wheel_radius_m=wheel_radius_m,
-            rolling_resistance=self.rolling_resistance_coefficient,
+            rolling_resistance_coefficient=self.rolling_resistance_coefficient,
             engine_inertia_kgm2=self.engine_inertia_kgm2,
             driveline_efficiency=self.driveline_efficiency,
             filter_time_constant_s=self.load_transfer_time_constant_s,
@@ -282,7 +282,7 @@ def engine_torque_nm(engine_speed_radps: float, throttle: float, speed_table: np
 @jit_inline
 def static_loads_n(c: VehicleConstants, vx_mps: float) -> tuple[float, float]:
     """Front and rear axle loads (N) at rest plus aerodynamic downforce at ``vx_mps``."""
-    down = c.half_rho_cla * vx_mps * vx_mps
+    down = c.downforce_coefficient_kgpm * vx_mps * vx_mps
     weight = c.mass_kg * GRAVITY_MPS2
     return (weight * c.cg_to_rear_m / c.wheelbase_m + c.downforce_front_fraction * down,
             weight * c.cg_to_front_m / c.wheelbase_m
@@ -294,17 +294,18 @@ def wheel_loads_n(c: VehicleConstants, state: np.ndarray, out: np.ndarray) -> No
     """Vertical loads of the four wheels (N, FL FR RL RR) into ``out`` (see module docstring)."""
     vx = state[VX]
     front, rear = static_loads_n(c, vx)
-    drag = c.half_rho_cda * vx * abs(vx)
+    drag = c.drag_coefficient_kgpm * vx * abs(vx)
     transfer_long = (c.mass_kg * state[AXF] + drag) * c.cg_height_m / c.wheelbase_m
     front -= transfer_long
     rear += transfer_long
     ay = state[AYF]
     ms_front = c.sprung_mass_kg * c.cg_to_rear_m / c.wheelbase_m
     ms_rear = c.sprung_mass_kg - ms_front
-    d_front = (c.roll_stiffness_front * state[PHI] + c.roll_damping_front * state[PHID]
+    d_front = (c.roll_stiffness_front_nmprad * state[PHI]
+               + c.roll_damping_front_nmsprad * state[PHID]
                + (ms_front * c.roll_centre_front_m + c.unsprung_front_kg * c.wheel_radius_m)
                * ay) / c.track_front_m
-    d_rear = (c.roll_stiffness_rear * state[PHI] + c.roll_damping_rear * state[PHID]
+    d_rear = (c.roll_stiffness_rear_nmprad * state[PHI] + c.roll_damping_rear_nmsprad * state[PHID]
               + (ms_rear * c.roll_centre_rear_m + c.unsprung_rear_kg * c.wheel_radius_m)
               * ay) / c.track_rear_m
     out[0] = 0.5 * front - d_front
@@ -351,7 +352,7 @@ def derivatives(c: VehicleConstants, tyre, state: np.ndarray, steer_cmd_rad: flo
         sum_fx += fxb
         sum_fy += fyb
         sum_mz += xi * fyb - yi * fxb + mz
-        t_rr = c.rolling_resistance * max(fz, 0.0) * c.wheel_radius_m * math.tanh(
+        t_rr = c.rolling_resistance_coefficient * max(fz, 0.0) * c.wheel_radius_m * math.tanh(
             state[W_FL + i])
         aux[A_TROAD + i] = -fx * c.wheel_radius_m - t_rr
     # wheels and driveline
@@ -376,11 +377,12 @@ def derivatives(c: VehicleConstants, tyre, state: np.ndarray, steer_cmd_rad: flo
     dstate[W_RL] = aux[A_TROAD + 2] / c.wheel_inertia_kgm2
     dstate[W_RR] = aux[A_TROAD + 3] / c.wheel_inertia_kgm2
     # body
-    drag = c.half_rho_cda * vx * abs(vx)
+    drag = c.drag_coefficient_kgpm * vx * abs(vx)
     ax_cg = (sum_fx - drag) / c.mass_kg
     ms, hs = c.sprung_mass_kg, c.sprung_height_above_axis_m
-    roll_moment = (ms * GRAVITY_MPS2 * hs - c.roll_stiffness_front - c.roll_stiffness_rear) * phi \
-        - (c.roll_damping_front + c.roll_damping_rear) * phid
+    roll_stiffness = c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad
+    roll_damping = c.roll_damping_front_nmsprad + c.roll_damping_rear_nmsprad
+    roll_moment = (ms * GRAVITY_MPS2 * hs - roll_stiffness) * phi - roll_damping * phid
     det = c.mass_kg * c.roll_inertia_axis_kgm2 - (ms * hs) ** 2
     ay_axis = (c.roll_inertia_axis_kgm2 * sum_fy + ms * hs * roll_moment) / det
     phidd = (ms * hs * sum_fy + c.mass_kg * roll_moment) / det

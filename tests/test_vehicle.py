@@ -168,4 +168,4 @@ def test_sprung_geometry_is_consistent():
     assert c.cg_to_front_m + c.cg_to_rear_m == pytest.approx(2.65)
     assert c.cg_to_front_m == pytest.approx(0.4 * 2.65)
     assert 0.0 < c.sprung_height_above_axis_m < CAR.cg_height_m
-    assert math.isclose(c.roll_stiffness_front + c.roll_stiffness_rear, 250000.0)
+    assert math.isclose(c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad, 250000.0)
