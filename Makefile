@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test verify clean
+.PHONY: run results test verify clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,10 @@ run: $(STAMP)  ## the main job: the paper study and its report
 	-$(BIN)/python run.py -m +experiment=skidpan hydra.sweep.dir=$(STUDY)/skidpan
 	$(BIN)/python -m pipeline.report $(STUDY)/characteristics $(STUDY)/table1 \
 		$(STUDY)/skidpan --out $(STUDY)/report
+
+results: run  ## the paper study, then the README's figures into docs/results/
+	mkdir -p docs/results
+	cp $(STUDY)/report/fig06.png $(STUDY)/report/fig10.png docs/results/
 
 verify: $(STAMP)  ## re-simulate the stored paper study and compare it bit for bit
 	$(BIN)/python -m pipeline.verify $(STUDY)/table1

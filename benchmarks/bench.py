@@ -110,11 +110,17 @@ def whole_process(tmp: Path) -> dict:
             "bare interpreter start_s": interpreter, **split}
 
 
-def sweep(args: list[str], tmp: Path, name: str) -> tuple[float, int]:
-    wall, _ = timed([PY, "run.py", "-m", *args, f"store_dir={tmp / (name + '-store')}",
+def sweep(args: list[str], tmp: Path, name: str) -> tuple[float, int, float]:
+    """Wall time, job count, and the time until Hydra starts launching (its start-up and
+    the sweeper's composition of every job to validate the sweep, in the parent process)."""
+    started = datetime.now()
+    wall, done = timed([PY, "run.py", "-m", *args, f"store_dir={tmp / (name + '-store')}",
                         f"hydra.sweep.dir={tmp / name}"])
     rows = len(list((tmp / name).glob("[0-9]*")))
-    return wall, rows
+    launch = next(line for line in (done.stdout + done.stderr).splitlines()
+                  if "Launching jobs" in line or "is launching" in line)
+    launched = datetime.strptime(launch[1:24], "%Y-%m-%d %H:%M:%S,%f")
+    return wall, rows, (launched - started).total_seconds()
 
 
 def sweeps(tmp: Path) -> dict:
@@ -130,9 +136,12 @@ def sweeps(tmp: Path) -> dict:
     grid = ["diff=plate", "diff.preload_n=0,500,1000,1500,2000,2500,3000,3500",
             "manoeuvre.speed_mps=15,20,25,27,27.5"]
     for n_jobs in (1, 2):
-        wall, _ = sweep([*grid, "hydra/launcher=joblib_local",
-                            f"hydra.launcher.n_jobs={n_jobs}"], tmp, f"forty-{n_jobs}")
+        wall, _, before_launch = sweep([*grid, "hydra/launcher=joblib_local",
+                                        f"hydra.launcher.n_jobs={n_jobs}"], tmp,
+                                       f"forty-{n_jobs}")
         out[f"40-run sweep, joblib n_jobs={n_jobs}_s"] = wall
+        out[f"  of which start-up and validation before launch (n_jobs={n_jobs})_s"] = \
+            before_launch
     out["speed-up 1 -> 2 workers"] = (out["40-run sweep, joblib n_jobs=1_s"]
                                       / out["40-run sweep, joblib n_jobs=2_s"])
     return out
@@ -143,7 +152,7 @@ def scale(tmp: Path) -> dict:
     preloads = ",".join(str(p) for p in range(0, 5000, 500))            # 10 preloads
     speeds = ",".join(f"{15 + 1.4 * i:.1f}" for i in range(10))         # 10 speeds, 15-27.6
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    wall, rows = sweep(["diff=plate", f"diff.ramp_angle_drive_deg={angles}",
+    wall, rows, before_launch = sweep(["diff=plate", f"diff.ramp_angle_drive_deg={angles}",
                         f"diff.preload_n={preloads}", f"manoeuvre.speed_mps={speeds}",
                         "hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2"], tmp, "doe")
     job_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
@@ -155,6 +164,7 @@ def scale(tmp: Path) -> dict:
                          str(tmp / "doe-report")])
     report_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     return {"runs": rows, "wall_s": wall, "runs_per_s": rows / wall,
+            "start-up and validation before launch_s": before_launch,
             "peak RSS of the sweep's processes_MB": max(job_rss, before) / 1024,
             "aggregation_s": agg_wall, "report_s": rep_wall,
             "peak RSS incl. aggregation and report_MB": report_rss / 1024,

@@ -395,8 +395,12 @@ class Differential:
         return total
 
     def table(self, t_d_max_nm: float = 5000.0, omega_d_max_radps: float = 150.0,
-              n_t_d: int = 401, n_omega_d: int = 601) -> LockingTable:
+              n_t_d: int = 401, n_omega_d: int = 1501) -> LockingTable:
         """Tabulate :meth:`locking_torque_nm` on a uniform grid (T_d symmetric about 0).
+
+        The default steps, 25 N m and 0.1 rad/s, keep bilinear interpolation within 0.5 % +
+        0.05 N m of the equations (tests/test_differential.py), also where a thick
+        shear-thinning fluid bends the VC curve at small speed differences.
 
         Tables are kept per parameter set (read-only arrays), so a sweep that runs the same
         differential again reuses its table.
@@ -404,7 +408,7 @@ class Differential:
         return _tabulate(self, t_d_max_nm, omega_d_max_radps, n_t_d, n_omega_d)
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=16)  # 4.8 MB each
 def _tabulate(diff: Differential, t_d_max_nm: float, omega_d_max_radps: float, n_t_d: int,
               n_omega_d: int) -> LockingTable:
     t_d = np.linspace(-t_d_max_nm, t_d_max_nm, n_t_d)

@@ -90,12 +90,13 @@ def build_inputs(cfg: DictConfig) -> RunInputs:
     )
 
 
-def compose_config(*overrides: str) -> DictConfig:
+def compose_config(*overrides: str, return_hydra_config: bool = False) -> DictConfig:
     """Compose ``conf/`` with overrides through Hydra's compose API (outside a Hydra app)."""
     schema.register()
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name="config", overrides=list(overrides))
+        return compose(config_name="config", overrides=list(overrides),
+                       return_hydra_config=return_hydra_config)
 
 
 def compose_inputs(*overrides: str) -> RunInputs:

@@ -70,8 +70,9 @@ def test_locked_wheels_turn_together(corners):
 def test_open_differential_never_biases(corners):
     ch = corners[("open", 27.5)].channels
     assert np.all(ch["diff_bias_torque_nm"] == 0.0)
-    # the unloaded inner (right) wheel of the right-hand bend spins up
-    assert np.min(ch["wheel_speed_fl_radps"] - ch["wheel_speed_fr_radps"]) < -5.0
+    # the unloaded inner (right) wheel of the right-hand bend spins up: rolling, it would turn
+    # slower than the outer one (by ~3 rad/s here); spinning, it turns faster
+    assert np.min(ch["wheel_speed_fl_radps"] - ch["wheel_speed_fr_radps"]) < -1.0
 
 
 @pytest.mark.parametrize("kind", ["plate", "vc", "vcp"])

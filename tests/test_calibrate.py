@@ -1,0 +1,67 @@
+"""Calibration: parsing, config edits and a round trip (targets made by the simulator)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from pipeline import calibrate
+from pipeline.build import CONF_DIR, compose_config
+
+ROUND_TRIP = {"tyre.scaling.LMUY": 1.55, "vehicle.roll_stiffness_front_fraction": 0.42}
+
+
+def test_parameter_parse_and_its_errors():
+    p = calibrate.Parameter.parse("tyre.scaling.LMUY:1.2:2")
+    assert (p.key, p.lower, p.upper) == ("tyre.scaling.LMUY", 1.2, 2.0)
+    for bad in ("tyre.scaling.LMUY", "tyre.scaling.LMUY:a:2", "k:2:1"):
+        with pytest.raises(ValueError, match=rf"--param={bad}: must be KEY:LO:HI"):
+            calibrate.Parameter.parse(bad)
+
+
+def test_edited_text_replaces_only_the_value():
+    text = "scaling:\n  LMUX: 1.15   # longitudinal\n  LMUY: 1.45   # lateral, keep me\n"
+    new = calibrate.edited_text(text, "tyre.scaling.LMUY", 1.5234, Path("slick.yaml"))
+    assert new == "scaling:\n  LMUX: 1.15   # longitudinal\n  LMUY: 1.523  # lateral, keep me\n"
+    assert calibrate.edited_text("a: 1\n", "x.a", 2.0, Path("x.yaml")) == "a: 2.000\n"
+    with pytest.raises(ValueError, match=r"tyre.scaling.LMUZ: expected one 'LMUZ:' line in "
+                                         r"slick.yaml, found 0"):
+        calibrate.edited_text(text, "tyre.scaling.LMUZ", 1.0, Path("slick.yaml"))
+
+
+def test_targets_are_read_from_the_reference_csv(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("# comment\ndiff,lateral_acceleration_limit_mps2\nopen,14.0\nvc,15.5\n")
+    assert calibrate.read_targets(path) == {"open": 14.0, "vc": 15.5}
+    assert set(calibrate.read_targets(calibrate.REFERENCE)) == {"open", "locked"}
+
+
+def test_start_outside_the_bounds_is_one_clear_error():
+    with pytest.raises(ValueError, match=r"tyre.scaling.LMUY=.*must be between 3.0 and 4.0"):
+        calibrate.calibrate([calibrate.Parameter("tyre.scaling.LMUY", 3.0, 4.0)],
+                            {"open": 14.0})
+
+
+def test_round_trip_recovers_the_parameters_that_made_the_targets():
+    """Targets simulated at known values; the fit from the defaults must find those values."""
+    targets = {d: calibrate.skidpan_limit_mps2(
+        compose_config("manoeuvre=skidpan", f"diff={d}"), ROUND_TRIP)[0]
+        for d in ("open", "locked")}
+    params = [calibrate.Parameter.parse(p) for p in calibrate.DEFAULT_PARAMS]
+    result, rows = calibrate.calibrate(params, targets)
+    for key, value in zip(result.keys, result.fitted, strict=True):
+        assert value == pytest.approx(ROUND_TRIP[key], abs=0.005), key
+    assert all(abs(r) < 0.02 for r in result.residuals_mps2.values())
+    assert {row["diff"] for row in rows} == {"open", "locked"}
+    assert len(rows) >= 2 * result.evaluations
+
+
+def test_config_diff_names_the_files_and_changes_nothing_without_write():
+    before = (CONF_DIR / "tyre" / "slick.yaml").read_text()
+    result = calibrate.Calibration(
+        keys=["tyre.scaling.LMUY"], start=[1.0], fitted=[1.234], targets={}, limits_mps2={},
+        residuals_mps2={}, evaluations=0, optimizer_status="")
+    diff = calibrate.config_diff(result, write=False)
+    assert "b/conf/tyre/slick.yaml" in diff and "+  LMUY: 1.234  # [CAL]" in diff
+    assert (CONF_DIR / "tyre" / "slick.yaml").read_text() == before
