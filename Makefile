@@ -6,10 +6,14 @@ STAMP := $(VENV)/.installed
 
 .PHONY: run results test verify clean
 
-$(STAMP): pyproject.toml
+PLUGIN := pipeline/hydra_plugin
+
+# The project (editable) and its Hydra sweeper shim (a regular install: Hydra's plugin scan
+# does not see editable namespace packages; see pipeline/sweeper.py).
+$(STAMP): pyproject.toml $(PLUGIN)/pyproject.toml $(PLUGIN)/hydra_plugins/lsd_study_sweeper/__init__.py
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,parallel]'
+	$(BIN)/python -m pip install --quiet -e '.[test,parallel]' ./$(PLUGIN)
 	touch $(STAMP)
 
 STUDY := outputs/paper

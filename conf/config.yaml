@@ -13,6 +13,7 @@ defaults:
   - driver: preview
   - solver: rk4
   - hydra: lsd_study
+  - override hydra/sweeper: covering   # validates a covering subset (pipeline/sweeper.py)
   - _self_
 
 # Result store shared by all runs (content-addressed by run id); point it at shared storage

@@ -185,19 +185,19 @@ class PlateParams:
     prefix: ClassVar[str] = "diff"
 
     def __post_init__(self) -> None:
-        inf = math.inf
+        # upper bounds: the envelope of automotive plate differentials
         check_fields(self, self.prefix, {
             "ramp_friction": (0.0, 1.0, False, True, ""),
-            "ramp_radius_m": (0.0, inf, True, False, "m"),
-            "plate_outer_radius_m": (0.0, inf, True, False, "m"),
-            "plate_inner_radius_m": (0.0, inf, False, False, "m"),
-            "preload_n": (0.0, inf, False, False, "N"),
+            "ramp_radius_m": (0.0, 0.5, True, False, "m"),
+            "plate_outer_radius_m": (0.0, 0.5, True, False, "m"),
+            "plate_inner_radius_m": (0.0, 0.5, False, False, "m"),
+            "preload_n": (0.0, 1e5, False, False, "N"),
             "housing_friction": (0.0, 1.0, False, True, ""),
-            "c_mu1": (0.0, inf, False, False, ""),
-            "c_mu2_per_rpm": (0.0, inf, False, False, "1/rpm"),
-            "c_mu3": (0.0, inf, True, False, ""),
+            "c_mu1": (0.0, 1.0, False, False, ""),
+            "c_mu2_per_rpm": (0.0, 10.0, False, False, "1/rpm"),
+            "c_mu3": (0.0, 1.0, True, False, ""),
         })
-        check_count(f"{self.prefix}.friction_faces", self.friction_faces)
+        check_count(f"{self.prefix}.friction_faces", self.friction_faces, high=100)
         if self.plate_inner_radius_m >= self.plate_outer_radius_m:
             raise ParameterError(f"{self.prefix}.plate_inner_radius_m",
                                  self.plate_inner_radius_m,
@@ -256,16 +256,16 @@ class ViscousParams:
     prefix: ClassVar[str] = "diff"
 
     def __post_init__(self) -> None:
-        inf = math.inf
-        check_count(f"{self.prefix}.vc_shear_faces", self.vc_shear_faces)
+        # upper bounds: the envelope of automotive viscous couplings and silicone fluids
+        check_count(f"{self.prefix}.vc_shear_faces", self.vc_shear_faces, high=500)
         check_fields(self, self.prefix, {
-            "vc_outer_radius_m": (0.0, inf, True, False, "m"),
-            "vc_inner_radius_m": (0.0, inf, False, False, "m"),
-            "vc_gap_m": (0.0, inf, True, False, "m"),
+            "vc_outer_radius_m": (0.0, 0.5, True, False, "m"),
+            "vc_inner_radius_m": (0.0, 0.5, False, False, "m"),
+            "vc_gap_m": (0.0, 0.01, True, False, "m"),
             "vc_geometry_factor": (0.0, 1.0, True, False, ""),
-            "vc_density_kgpm3": (0.0, inf, True, False, "kg/m^3"),
-            "vc_viscosity_zero_shear_mm2ps": (0.0, inf, True, False, "mm^2/s"),
-            "vc_critical_shear_rate_1ps": (0.0, inf, True, False, "1/s"),
+            "vc_density_kgpm3": (0.0, 5000.0, True, False, "kg/m^3"),
+            "vc_viscosity_zero_shear_mm2ps": (0.0, 1e7, True, False, "mm^2/s"),
+            "vc_critical_shear_rate_1ps": (0.0, 1e6, True, False, "1/s"),
             "vc_shear_thinning_exponent": (0.0, 1.0, False, False, ""),
         })
         if self.vc_inner_radius_m >= self.vc_outer_radius_m:

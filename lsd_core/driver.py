@@ -56,20 +56,20 @@ class DriverParams:
     prefix: ClassVar[str] = "driver"
 
     def __post_init__(self) -> None:
-        inf = math.inf
+        # upper bounds: far beyond any tuning that keeps a car on its path
         check_fields(self, self.prefix, {
-            "heading_gain": (0.0, inf, False, False, "rad/rad"),
-            "path_error_integral_gain_radpms": (0.0, inf, False, False, "rad/(m s)"),
-            "path_error_integral_time_s": (0.0, inf, True, False, "s"),
-            "preview_error_limit_m": (0.0, inf, True, False, "m"),
-            "minimum_preview_speed_mps": (0.0, inf, True, False, "m/s"),
+            "heading_gain": (0.0, 100.0, False, False, "rad/rad"),
+            "path_error_integral_gain_radpms": (0.0, 100.0, False, False, "rad/(m s)"),
+            "path_error_integral_time_s": (0.0, 1000.0, True, False, "s"),
+            "preview_error_limit_m": (0.0, 100.0, True, False, "m"),
+            "minimum_preview_speed_mps": (0.0, 100.0, True, False, "m/s"),
             "steer_limit_deg": (0.0, 90.0, True, True, "degrees"),
-            "steer_time_constant_s": (0.0, inf, True, False, "s"),
-            "speed_kp_per_mps": (0.0, inf, False, False, "1/(m/s)"),
-            "speed_ki_per_m": (0.0, inf, False, False, "1/m"),
-            "slip_saturation_gain": (0.0, inf, True, False, ""),
-            "upshift_rpm": (0.0, inf, True, False, "rpm"),
-            "downshift_rpm": (0.0, inf, True, False, "rpm"),
+            "steer_time_constant_s": (0.0, 1.0, True, False, "s"),
+            "speed_kp_per_mps": (0.0, 100.0, False, False, "1/(m/s)"),
+            "speed_ki_per_m": (0.0, 100.0, False, False, "1/m"),
+            "slip_saturation_gain": (0.0, 1000.0, True, False, ""),
+            "upshift_rpm": (0.0, 30000.0, True, False, "rpm"),
+            "downshift_rpm": (0.0, 30000.0, True, False, "rpm"),
         })
         times = tuple(float(t) for t in self.preview_times_s)
         gains = tuple(float(g) for g in self.preview_gains_radpm)
@@ -79,9 +79,9 @@ class DriverParams:
         if any(not (0.0 < t < 10.0) for t in times):
             raise ParameterError(f"{self.prefix}.preview_times_s", list(times),
                                  "must be between 0 and 10 s")
-        if any(not (math.isfinite(g) and g >= 0.0) for g in gains):
+        if any(not (0.0 <= g <= 100.0) for g in gains):
             raise ParameterError(f"{self.prefix}.preview_gains_radpm", list(gains),
-                                 "must be finite and >= 0 rad/m")
+                                 "must be between 0 and 100 rad/m")
         if self.downshift_rpm >= self.upshift_rpm:
             raise ParameterError(f"{self.prefix}.downshift_rpm", self.downshift_rpm,
                                  f"must be below upshift_rpm={self.upshift_rpm:g}")

@@ -72,22 +72,21 @@ class ManoeuvreParams:
             if f.name not in needed and f.name != "kind" and value is not None:
                 raise ParameterError(f"{self.prefix}.{f.name}", value,
                                      f"not a parameter of manoeuvre kind {self.kind!r}")
-        inf = math.inf
-        pos = (0.0, inf, True, False)
+        # upper bounds: test-track sizes and durations (a run stays bounded in time and memory)
         ranges = {
-            "speed_mps": (*pos, "m/s"),
-            "entry_length_m": (*pos, "m"),
-            "radius_m": (*pos, "m"),
+            "speed_mps": (0.0, 100.0, True, False, "m/s"),
+            "entry_length_m": (0.0, 10000.0, True, False, "m"),
+            "radius_m": (0.0, 10000.0, True, False, "m"),
             "turn_angle_deg": (0.0, 360.0, True, False, "degrees"),
-            "exit_length_m": (*pos, "m"),
-            "max_path_error_m": (*pos, "m"),
-            "initial_speed_mps": (*pos, "m/s"),
-            "hold_time_s": (0.0, inf, False, False, "s"),
+            "exit_length_m": (0.0, 10000.0, True, False, "m"),
+            "max_path_error_m": (0.0, 100.0, True, False, "m"),
+            "initial_speed_mps": (0.0, 100.0, True, False, "m/s"),
+            "hold_time_s": (0.0, 600.0, False, False, "s"),
             "acceleration_request_g": (0.0, 2.0, True, False, "g"),
-            "path_error_limit_m": (*pos, "m"),
-            "speed_shortfall_mps": (*pos, "m/s"),
-            "laps": (*pos, ""),
-            "time_limit_s": (*pos, "s"),
+            "path_error_limit_m": (0.0, 100.0, True, False, "m"),
+            "speed_shortfall_mps": (0.0, 100.0, True, False, "m/s"),
+            "laps": (0.0, 1000.0, True, False, ""),
+            "time_limit_s": (0.0, 3600.0, True, False, "s"),
         }
         check_fields(self, self.prefix, {k: v for k, v in ranges.items() if k in needed})
         if self.direction not in (-1, 1):

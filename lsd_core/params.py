@@ -45,12 +45,10 @@ def check_number(
     raise ParameterError(key, value, _range_text(low, high, low_open, high_open, unit))
 
 
-def check_count(key: str, value: Any, low: int = 1) -> int:
-    """Return ``value`` if it is an integer >= ``low`` (a number of plates or faces), else raise."""
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ParameterError(key, value, f"must be an integer >= {low}")
-    if value < low:
-        raise ParameterError(key, value, f"must be an integer >= {low}")
+def check_count(key: str, value: Any, low: int = 1, high: int = 10**6) -> int:
+    """Return ``value`` if it is an integer in [low, high] (a number of plates or faces)."""
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise ParameterError(key, value, f"must be an integer from {low} to {high}")
     return value
 
 

@@ -390,7 +390,12 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
     ratios = vehicle.overall_ratios
     path = manoeuvre.path()
     speed = manoeuvre.start_speed_mps
-    gear = starting_gear(speed / c.wheel_radius_m, ratios, driver.upshift_rpm)
+    speed_key = "manoeuvre.speed_mps" if manoeuvre.is_corner else "manoeuvre.initial_speed_mps"
+    try:
+        gear = starting_gear(speed / c.wheel_radius_m, ratios, driver.upshift_rpm)
+    except ValueError as err:
+        raise ParameterError(speed_key, speed,
+                             f"must be a speed the gearing reaches ({err})") from None
     state, throttle = _straight_line_start(tyre, c, speed, ratios[gear], engine)
     if not manoeuvre.is_corner:
         # start on the circle: kinematic yaw rate and steer, steady roll; the hold settles it
@@ -408,7 +413,7 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
         state[W_FL] = state[W_FR] = 0.5 * (state[W_FL] + state[W_FR])
     initial = state.copy()
     if not 0.0 <= throttle <= 1.0:
-        raise ParameterError("manoeuvre.speed_mps", speed,
+        raise ParameterError(speed_key, speed,
                              f"needs throttle {throttle:.2f} in gear {gear + 1} to hold on a "
                              "straight; must be a speed the engine can hold (throttle 0..1)")
     table = diff.table()

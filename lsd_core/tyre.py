@@ -37,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from lsd_core.compiled import jit, jit_inline
+from lsd_core.params import ParameterError, check_number
 
 # --------------------------------------------------------------------------------------------
 # Coefficients
@@ -563,15 +564,16 @@ class MagicFormula:
 
     def scaled(self, **scaling: float) -> MagicFormula:
         """A copy with the given scaling factors (``LMUX``, ``LMUY``, ...) replaced."""
+        checked = {}
         for name, value in scaling.items():
             if name not in _SCALING_KEYS:
-                raise ValueError(f"tyre.scaling.{name}: unknown scaling factor; known are "
-                                 + ", ".join(_SCALING_KEYS))
-            low_open = name != "LMUV"
-            if not (math.isfinite(value) and (value > 0 if low_open else value >= 0)):
-                raise ValueError(f"tyre.scaling.{name}={value!r}: must be "
-                                 f"{'> 0' if low_open else '>= 0'}")
-        return MagicFormula(self.coefficients._replace(**scaling), self.source)
+                raise ParameterError(f"tyre.scaling.{name}", value,
+                                     "unknown scaling factor; known are "
+                                     + ", ".join(_SCALING_KEYS))
+            # 0 < lambda <= 10 (LMUV, the speed-dependent friction decay, may be 0)
+            checked[name] = check_number(f"tyre.scaling.{name}", value, 0.0, 10.0,
+                                         low_open=name != "LMUV")
+        return MagicFormula(self.coefficients._replace(**checked), self.source)
 
     @property
     def unloaded_radius_m(self) -> float:

@@ -139,34 +139,34 @@ class VehicleParams:
     prefix: ClassVar[str] = "vehicle"
 
     def __post_init__(self) -> None:
-        inf = math.inf
-        pos = (0.0, inf, True, False)
+        # Upper bounds: the envelope of road and racing cars, not the limits of the equations;
+        # a value beyond one is a typo or a unit slip (kg vs t, mm vs m).
         check_fields(self, self.prefix, {
-            "mass_kg": (*pos, "kg"),
+            "mass_kg": (0.0, 5000.0, True, False, "kg"),
             "weight_distribution_front": (0.0, 1.0, True, True, ""),
-            "wheelbase_m": (*pos, "m"),
-            "track_front_m": (*pos, "m"),
-            "track_rear_m": (*pos, "m"),
-            "cg_height_m": (*pos, "m"),
-            "yaw_inertia_kgm2": (*pos, "kg m^2"),
-            "roll_inertia_kgm2": (*pos, "kg m^2"),
-            "unsprung_mass_front_kg": (0.0, inf, False, False, "kg"),
-            "unsprung_mass_rear_kg": (0.0, inf, False, False, "kg"),
-            "roll_stiffness_nmprad": (*pos, "N m/rad"),
+            "wheelbase_m": (0.0, 6.0, True, False, "m"),
+            "track_front_m": (0.0, 3.0, True, False, "m"),
+            "track_rear_m": (0.0, 3.0, True, False, "m"),
+            "cg_height_m": (0.0, 2.0, True, False, "m"),
+            "yaw_inertia_kgm2": (0.0, 20000.0, True, False, "kg m^2"),
+            "roll_inertia_kgm2": (0.0, 5000.0, True, False, "kg m^2"),
+            "unsprung_mass_front_kg": (0.0, 1000.0, False, False, "kg"),
+            "unsprung_mass_rear_kg": (0.0, 1000.0, False, False, "kg"),
+            "roll_stiffness_nmprad": (0.0, 1e7, True, False, "N m/rad"),
             "roll_stiffness_front_fraction": (0.0, 1.0, False, False, ""),
-            "roll_damping_nmsprad": (0.0, inf, False, False, "N m s/rad"),
-            "roll_centre_height_front_m": (-inf, inf, False, False, "m"),
-            "roll_centre_height_rear_m": (-inf, inf, False, False, "m"),
-            "air_density_kgpm3": (0.0, inf, False, False, "kg/m^3"),
-            "drag_area_m2": (0.0, inf, False, False, "m^2"),
-            "lift_area_m2": (0.0, inf, False, False, "m^2"),
+            "roll_damping_nmsprad": (0.0, 1e6, False, False, "N m s/rad"),
+            "roll_centre_height_front_m": (-1.0, 2.0, False, False, "m"),
+            "roll_centre_height_rear_m": (-1.0, 2.0, False, False, "m"),
+            "air_density_kgpm3": (0.0, 2.0, False, False, "kg/m^3"),
+            "drag_area_m2": (0.0, 10.0, False, False, "m^2"),
+            "lift_area_m2": (0.0, 10.0, False, False, "m^2"),
             "downforce_front_fraction": (0.0, 1.0, False, False, ""),
-            "wheel_inertia_kgm2": (*pos, "kg m^2"),
+            "wheel_inertia_kgm2": (0.0, 20.0, True, False, "kg m^2"),
             "rolling_resistance_coefficient": (0.0, 0.1, False, False, ""),
-            "engine_inertia_kgm2": (0.0, inf, False, False, "kg m^2"),
-            "final_drive_ratio": (*pos, ""),
+            "engine_inertia_kgm2": (0.0, 5.0, False, False, "kg m^2"),
+            "final_drive_ratio": (0.0, 20.0, True, False, ""),
             "driveline_efficiency": (0.0, 1.0, True, False, ""),
-            "load_transfer_time_constant_s": (*pos, "s"),
+            "load_transfer_time_constant_s": (0.0, 1.0, True, False, "s"),
         })
         unsprung = self.unsprung_mass_front_kg + self.unsprung_mass_rear_kg
         if unsprung >= self.mass_kg:
@@ -174,12 +174,12 @@ class VehicleParams:
                                  self.unsprung_mass_front_kg,
                                  "front + rear unsprung mass must be below mass_kg="
                                  f"{self.mass_kg:g}")
-        rpm = self._float_tuple("engine_speed_rpm", 0.0)
+        rpm = self._float_tuple("engine_speed_rpm", 0.0, 30000.0)
         if any(b <= a for a, b in pairwise(rpm)) or len(rpm) < 2:
             raise ParameterError(f"{self.prefix}.engine_speed_rpm", list(rpm),
                                  "must be at least two increasing speeds")
         for name in ("engine_full_load_torque_nm", "engine_coast_torque_nm"):
-            values = self._float_tuple(name, -math.inf)
+            values = self._float_tuple(name, -5000.0, 5000.0)
             if len(values) != len(rpm):
                 raise ParameterError(f"{self.prefix}.{name}", list(values),
                                      f"must have one value per engine_speed_rpm ({len(rpm)})")
@@ -189,21 +189,21 @@ class VehicleParams:
         if any(v > 0 for v in self.engine_coast_torque_nm):
             raise ParameterError(f"{self.prefix}.engine_coast_torque_nm",
                                  list(self.engine_coast_torque_nm), "must be <= 0 N m")
-        gears = self._float_tuple("gear_ratios", 0.0)
+        gears = self._float_tuple("gear_ratios", 0.0, 20.0)
         if not gears or any(b >= a for a, b in pairwise(gears)):
             raise ParameterError(f"{self.prefix}.gear_ratios", list(gears),
                                  "must be positive and decreasing from first gear")
 
-    def _float_tuple(self, name: str, low: float) -> tuple[float, ...]:
+    def _float_tuple(self, name: str, low: float, high: float) -> tuple[float, ...]:
         values = getattr(self, name)
         try:
             values = tuple(float(v) for v in values)
         except (TypeError, ValueError):
             raise ParameterError(f"{self.prefix}.{name}", values,
                                  "must be a list of numbers") from None
-        if not all(math.isfinite(v) and v > low for v in values):
+        if not all(low < v <= high for v in values):
             raise ParameterError(f"{self.prefix}.{name}", list(values),
-                                 f"must be finite numbers > {low:g}")
+                                 f"must be numbers above {low:g} and up to {high:g}")
         object.__setattr__(self, name, values)
         return values
 

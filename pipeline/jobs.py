@@ -40,7 +40,8 @@ JOBS_TOTAL = ".jobs_total"
 ROOT = Path(__file__).resolve().parent.parent
 #: Failed jobs of the last multirun in this process, filled by :class:`SweepSummary`.
 FAILED_JOBS: list[str] = []
-INPUT_ERRORS = (ParameterError, TirFileError, ValueError, TypeError)
+#: Errors that are the user's to fix (bad input, an unwritable or full store): one line.
+INPUT_ERRORS = (ParameterError, TirFileError, ValueError, TypeError, storage.StoreError)
 
 
 @lru_cache(maxsize=1)

@@ -36,7 +36,10 @@ _UNIT_SUFFIXES = (("_mps2", "m/s^2"), ("_radps", "rad/s"), ("_mps", "m/s"), ("_r
 
 
 class StoreError(RuntimeError):
-    """A stored file that is missing, unreadable or fails its checksum; names the path."""
+    """A stored file that is missing, unreadable, fails its checksum or cannot be written;
+    the message names the path."""
+
+    reason: str = ""
 
 
 def unit_of(column: str) -> str:
@@ -61,18 +64,37 @@ def _tmp_path(path: Path) -> Path:
     return Path(tmp)
 
 
+def _cannot_write(path: Path, err: OSError | StoreError, what: str = "write") -> StoreError:
+    """The one-line error for a failed write; ``reason`` keeps the system's words."""
+    reason = getattr(err, "reason", "") or getattr(err, "strerror", "") or str(err)
+    error = StoreError(f"{path}: cannot {what} ({reason})")
+    error.reason = reason
+    return error
+
+
 def write_atomic(path: Path, write: Any) -> None:
-    """Call ``write(tmp_path)``, fsync, then rename onto ``path``; no partial file remains."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _tmp_path(path)
+    """Call ``write(tmp_path)``, fsync, then rename onto ``path``; no partial file remains.
+
+    A failure to write (unwritable directory, full disk) is a :class:`StoreError` naming
+    ``path``.
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = _tmp_path(path)
+    except OSError as err:
+        raise _cannot_write(path, err) from None
     try:
         write(tmp)
         os.chmod(tmp, 0o644)
         with open(tmp, "rb") as handle:
             os.fsync(handle.fileno())
         os.replace(tmp, path)
+    except OSError as err:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise _cannot_write(path, err) from None
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
+        with contextlib.suppress(OSError):
             tmp.unlink()
         raise
 
@@ -122,8 +144,11 @@ def store_run(store_dir: Path, run_id: str, result: SimulationResult,
               config: Mapping[str, Any], provenance: Mapping[str, Any]) -> Path:
     """Store one run under ``store_dir/run_id`` (atomically, see module docstring)."""
     final = store_dir / run_id
-    store_dir.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(dir=store_dir, prefix=f".{run_id}.", suffix=".tmp"))
+    try:
+        store_dir.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(dir=store_dir, prefix=f".{run_id}.", suffix=".tmp"))
+    except OSError as err:
+        raise _cannot_write(final, err, "store the run") from None
     try:
         write_table(timeseries_table(result, run_id, config), staging / TIMESERIES)
         write_table(table_from_rows([result_row(result)], run_id, config), staging / RESULT)
@@ -136,6 +161,9 @@ def store_run(store_dir: Path, run_id: str, result: SimulationResult,
             if not (final / PROVENANCE).is_file():
                 raise
             shutil.rmtree(staging)  # stored meanwhile by another process
+    except (OSError, StoreError) as err:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise _cannot_write(final, err, "store the run") from None
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from functools import cache
 from pathlib import Path
 
+import pyarrow.parquet as pq
+
 from pipeline.build import RunInputs, compose_inputs
 
-TIR_DIR = Path(__file__).resolve().parent.parent / "conf" / "tyre" / "tir"
+ROOT = Path(__file__).resolve().parent.parent
+TIR_DIR = ROOT / "conf" / "tyre" / "tir"
 DEVBOT = TIR_DIR / "TUMFTM_OCD_DevBot_MF52.tir"
 BOOK = TIR_DIR / "Pacejka2006_205_60R15_MF61.tir"
 
@@ -21,3 +26,20 @@ GRIP = ("tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45")
 def inputs(*overrides: str) -> RunInputs:
     """The composed default inputs with the test tyre and ``overrides``."""
     return compose_inputs(*GRIP, *overrides)
+
+
+def run(args, tmp_path, check=True, timeout=600, **popen):
+    """``python run.py ARGS`` with its store under tmp_path (unless ARGS set store_dir)."""
+    store = [] if any(a.startswith("store_dir=") for a in args) else [
+        f"store_dir={tmp_path / 'store'}"]
+    cmd = [sys.executable, "run.py", *args, *store]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout,
+                          **popen)
+    if check and done.returncode != 0:
+        raise AssertionError(f"{cmd} exited {done.returncode}:\n{done.stderr[-3000:]}")
+    return done
+
+
+def summary(sweep_dir):
+    """The rows of a sweep's (or job's) summary.parquet."""
+    return pq.read_table(sweep_dir / "summary.parquet").to_pylist()

@@ -317,10 +317,12 @@ def test_mode_switches():
     ({"ramp_angle_drive_deg": 95.0}, "diff.ramp_angle_drive_deg=95.0: must be between 0 and"),
     ({"ramp_angle_coast_deg": 0.0}, "diff.ramp_angle_coast_deg=0.0: must be between 0 and"),
     ({"plate_inner_radius_m": 0.06}, "diff.plate_inner_radius_m=0.06: must be below"),
-    ({"friction_faces": 0}, "diff.friction_faces=0: must be an integer >= 1"),
-    ({"friction_faces": 2.5}, "diff.friction_faces=2.5: must be an integer >= 1"),
-    ({"preload_n": -1.0}, "diff.preload_n=-1.0: must be >= 0 N"),
-    ({"c_mu3": float("nan")}, "diff.c_mu3=nan: must be > 0"),
+    ({"friction_faces": 0}, "diff.friction_faces=0: must be an integer from 1 to 100"),
+    ({"friction_faces": 2.5}, "diff.friction_faces=2.5: must be an integer from 1 to 100"),
+    ({"friction_faces": 101}, "diff.friction_faces=101: must be an integer from 1 to 100"),
+    ({"preload_n": -1.0}, "diff.preload_n=-1.0: must be between 0 and 100000 N"),
+    ({"preload_n": 2e5}, "diff.preload_n=200000.0: must be between 0 and 100000 N"),
+    ({"c_mu3": float("nan")}, "diff.c_mu3=nan: must be between 0 and 1 (excluding 0"),
     ({"ramp_friction": "high"}, "diff.ramp_friction='high': must be a real number"),
 ])
 def test_plate_parameter_errors_name_key_value_and_range(overrides, message):
@@ -346,7 +348,7 @@ def test_config_errors():
         Differential.from_config({**plate, "vc_gap_m": 0.001})
     with pytest.raises(ParameterError, match=r"diff.preload_newton=5: unknown differential key"):
         Differential.from_config({**plate, "preload_newton": 5})
-    with pytest.raises(ParameterError, match=r"diff.vc_gap_m=0.0: must be > 0 m"):
+    with pytest.raises(ParameterError, match=r"diff.vc_gap_m=0.0: must be between 0 and 0.01 m \(excluding 0"):
         Differential.from_config({**vcp, "vc_gap_m": 0.0})
     del plate["preload_n"]
     with pytest.raises(ParameterError, match=r"diff.preload_n=None: required for diff kind"):

@@ -83,7 +83,7 @@ def test_gear_choice():
     ({"preview_times_s": (0.1, -0.2), "preview_gains_radpm": (0.1, 0.1)},
      r"driver.preview_times_s=\[0.1, -0.2\]: must be between 0 and 10 s"),
     ({"downshift_rpm": 9000.0}, r"driver.downshift_rpm=9000.0: must be below upshift_rpm"),
-    ({"speed_kp_per_mps": -1.0}, r"driver.speed_kp_per_mps=-1.0: must be >= 0"),
+    ({"speed_kp_per_mps": -1.0}, r"driver.speed_kp_per_mps=-1.0: must be between 0 and 100"),
 ])
 def test_driver_parameter_errors(kwargs, message):
     with pytest.raises(ParameterError, match=message):

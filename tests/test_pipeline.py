@@ -8,31 +8,17 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from helpers import ROOT, run, summary
 
 from lsd_core.simulate import CHANNELS
 from pipeline import storage
 from pipeline.build import compose_config
 from pipeline.identity import physics_config, run_id
 
-ROOT = Path(__file__).resolve().parent.parent
 GRIP = ["tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45"]
-
-
-def run(args, tmp_path, check=True, timeout=600):
-    """``python run.py ARGS`` with its store and sweep under tmp_path."""
-    cmd = [sys.executable, "run.py", *args, f"store_dir={tmp_path / 'store'}"]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
-    if check and done.returncode != 0:
-        raise AssertionError(f"{cmd} exited {done.returncode}:\n{done.stderr[-3000:]}")
-    return done
-
-
-def summary(sweep_dir):
-    return pq.read_table(sweep_dir / "summary.parquet").to_pylist()
 
 
 @pytest.fixture(scope="module")
@@ -113,7 +99,7 @@ def test_failing_job_gives_failed_row_and_exit_status(tmp_path):
     rows = summary(tmp_path / "bad")
     assert bad.returncode == 1 and [r["status"] for r in rows] == ["failed", "failed"]
     assert rows[0]["error"].startswith("diff.preload_n=-5.0: not a parameter of diff kind")
-    assert rows[1]["error"].startswith("diff.preload_n=-5.0: must be >= 0 N")
+    assert rows[1]["error"].startswith("diff.preload_n=-5.0: must be between 0 and 100000 N")
 
 
 def test_single_run_bad_value_is_one_line_exit_2(tmp_path):
@@ -123,6 +109,17 @@ def test_single_run_bad_value_is_one_line_exit_2(tmp_path):
     assert done.stderr.strip().splitlines() == [
         "error: diff.ramp_angle_drive_deg=95.0: must be between 0 and 84.2894 degrees "
         "(excluding 0, excluding 84.2894)"]
+
+
+def test_wrong_type_and_unknown_option_keep_hydras_message_without_traceback(tmp_path):
+    wrong = run(["vehicle.mass_kg=abc", f"hydra.run.dir={tmp_path / 'r'}"], tmp_path,
+                check=False)
+    assert wrong.returncode == 1 and "Traceback" not in wrong.stderr
+    assert "Value 'abc' of type 'str' could not be converted to Float" in wrong.stderr
+    assert "full_key: vehicle.mass_kg" in wrong.stderr
+    unknown = run(["diff=foo", f"hydra.run.dir={tmp_path / 'r'}"], tmp_path, check=False)
+    assert unknown.returncode == 1 and "Traceback" not in unknown.stderr
+    assert "Could not find 'diff/foo'" in unknown.stderr and "\tvcp" in unknown.stderr
 
 
 def test_resume_after_a_killed_sweep(tmp_path):

@@ -123,6 +123,11 @@ def test_corrupt_and_altered_results_are_caught(study):
     assert "MISMATCH" in lines[1] and "corrupt" in lines[1] and rows[0]["run_id"] in lines[1]
     assert "MISMATCH" in lines[2] and "fy_fl_n" in lines[2]
     assert " ok " in lines[3] and " ok " in lines[4]
+    # the notebook's loader (the report's) names the truncated file and marks the run corrupt
+    loaded = report.load_study([sweep])
+    assert loaded.runs.loc[loaded.runs["run_id"] == rows[0]["run_id"], "status"].tolist() == [
+        "corrupt"]
+    assert any(str(truncated.parent) in gap and "checksum" in gap for gap in loaded.gaps)
     # the report shows the truncated run as a gap, not as data
     out = study / "report_tampered"
     with pytest.warns(UserWarning, match="corrupt run"):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from helpers import BOOK, DEVBOT
 
+from lsd_core import ParameterError
 from lsd_core.tyre import MagicFormula, mounted_tyre_forces, slip_quantities
 
 
@@ -190,10 +191,13 @@ def test_scaling_scales_friction(devbot):
     mu_x, mu_y = slick.peak_friction(3000.0)
     assert mu_x == pytest.approx(1.5 * 1.0667) and mu_y == pytest.approx(1.2 * 1.3333)
     assert devbot.coefficients.LMUY == 0.97  # the original is unchanged
-    with pytest.raises(ValueError, match=r"tyre.scaling.LMUZ: unknown scaling factor"):
+    with pytest.raises(ValueError, match=r"tyre.scaling.LMUZ=1.0: unknown scaling factor"):
         devbot.scaled(LMUZ=1.0)
-    with pytest.raises(ValueError, match=r"tyre.scaling.LMUY=-1.0: must be > 0"):
+    with pytest.raises(ParameterError, match=r"tyre.scaling.LMUY=-1.0: must be between 0 and "
+                                             r"10 \(excluding 0"):
         devbot.scaled(LMUY=-1.0)
+    with pytest.raises(ParameterError, match=r"tyre.scaling.LMUX=nan: must be between"):
+        devbot.scaled(LMUX=float("nan"))
 
 
 @pytest.mark.parametrize("path", [DEVBOT, BOOK])

@@ -145,11 +145,13 @@ def test_engine_map():
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
-    ({"mass_kg": 0.0}, r"vehicle.mass_kg=0.0: must be > 0 kg"),
-    ({"mass_kg": float("inf")}, r"vehicle.mass_kg=inf: must be > 0 kg"),
+    ({"mass_kg": 0.0}, r"vehicle.mass_kg=0.0: must be between 0 and 5000 kg \(excluding 0"),
+    ({"mass_kg": float("inf")}, r"vehicle.mass_kg=inf: must be between 0 and 5000 kg"),
+    ({"mass_kg": 1.15e6}, r"vehicle.mass_kg=1150000.0: must be between 0 and 5000 kg"),
     ({"weight_distribution_front": 1.2}, r"vehicle.weight_distribution_front=1.2: must be "
                                          r"between 0 and 1"),
-    ({"unsprung_mass_front_kg": 2000.0}, r"front \+ rear unsprung mass must be below"),
+    ({"unsprung_mass_front_kg": 900.0, "unsprung_mass_rear_kg": 900.0},
+     r"front \+ rear unsprung mass must be below"),
     ({"gear_ratios": (2.0, 2.5)}, r"vehicle.gear_ratios=\[2.0, 2.5\]: must be positive and "
                                   r"decreasing"),
     ({"engine_coast_torque_nm": (1.0,) * 6}, r"vehicle.engine_coast_torque_nm=.*<= 0 N m"),
