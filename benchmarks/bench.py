@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import resource
@@ -110,40 +111,59 @@ def whole_process(tmp: Path) -> dict:
             "bare interpreter start_s": interpreter, **split}
 
 
-def sweep(args: list[str], tmp: Path, name: str) -> tuple[float, int, float]:
-    """Wall time, job count, and the time until Hydra starts launching (its start-up and
-    the sweeper's composition of every job to validate the sweep, in the parent process)."""
+def _stamp(line: str) -> datetime:
+    return datetime.strptime(line[1:24], "%Y-%m-%d %H:%M:%S,%f")
+
+
+def sweep(args: list[str], tmp: Path, name: str) -> tuple[float, int, float, float]:
+    """Wall time, job count, the time until Hydra starts launching (its start-up and the
+    sweeper's validation, in the parent process) and the steady job time: seconds per job
+    between the 5th and the 5th-last finished job (no start-up or shut-down in it)."""
     started = datetime.now()
     wall, done = timed([PY, "run.py", "-m", *args, f"store_dir={tmp / (name + '-store')}",
                         f"hydra.sweep.dir={tmp / name}"])
     rows = len(list((tmp / name).glob("[0-9]*")))
-    launch = next(line for line in (done.stdout + done.stderr).splitlines()
-                  if "Launching jobs" in line or "is launching" in line)
-    launched = datetime.strptime(launch[1:24], "%Y-%m-%d %H:%M:%S,%f")
-    return wall, rows, (launched - started).total_seconds()
+    lines = (done.stdout + done.stderr).splitlines()
+    launch = next(line for line in lines if "Launching jobs" in line or "is launching" in line)
+    finished = sorted(_stamp(line) for line in lines if "[lsd_study][INFO] - job " in line)
+    steady = ((finished[-5] - finished[4]).total_seconds() / (len(finished) - 9)
+              if len(finished) > 10 else math.nan)
+    return wall, rows, (_stamp(launch) - started).total_seconds(), steady
+
+
+def paper_study(tmp: Path, name: str, launcher: list[str]) -> float:
+    """``make run`` by hand into an empty store: characteristics, both sweeps, the report."""
+    start = time.perf_counter()
+    store, out = f"store_dir={tmp / name / 'store'}", tmp / name
+    timed([PY, "-m", "pipeline.characteristics", "--out", str(out / "chars")])
+    for preset in ("table1", "skidpan"):
+        timed([PY, "run.py", "-m", f"+experiment={preset}", *launcher, store,
+               f"hydra.sweep.dir={out / preset}"])
+    timed([PY, "-m", "pipeline.report", str(out / "chars"), str(out / "table1"),
+           str(out / "skidpan"), "--out", str(out / "report")])
+    return time.perf_counter() - start
 
 
 def sweeps(tmp: Path) -> dict:
-    out = {}
-    start = time.perf_counter()
-    store = f"store_dir={tmp / 'paper-store'}"
-    timed([PY, "-m", "pipeline.characteristics", "--out", str(tmp / "chars")])
-    timed([PY, "run.py", "-m", "+experiment=table1", store, f"hydra.sweep.dir={tmp / 't1'}"])
-    timed([PY, "run.py", "-m", "+experiment=skidpan", store, f"hydra.sweep.dir={tmp / 'sp'}"])
-    timed([PY, "-m", "pipeline.report", str(tmp / "chars"), str(tmp / "t1"), str(tmp / "sp"),
-           "--out", str(tmp / "report")])
-    out["paper study + report, basic launcher, cold store_s"] = time.perf_counter() - start
+    out = {"paper study + report, basic launcher, cold store_s":
+           paper_study(tmp, "paper-basic", [])}
+    for n_jobs in (1, 2):
+        out[f"paper study + report, joblib n_jobs={n_jobs}, cold store_s"] = paper_study(
+            tmp, f"paper-joblib-{n_jobs}", ["hydra/launcher=joblib_local",
+                                            f"hydra.launcher.n_jobs={n_jobs}"])
     grid = ["diff=plate", "diff.preload_n=0,500,1000,1500,2000,2500,3000,3500",
             "manoeuvre.speed_mps=15,20,25,27,27.5"]
     for n_jobs in (1, 2):
-        wall, _, before_launch = sweep([*grid, "hydra/launcher=joblib_local",
-                                        f"hydra.launcher.n_jobs={n_jobs}"], tmp,
-                                       f"forty-{n_jobs}")
+        wall, _, before_launch, steady = sweep([*grid, "hydra/launcher=joblib_local",
+                                                f"hydra.launcher.n_jobs={n_jobs}"], tmp,
+                                               f"forty-{n_jobs}")
         out[f"40-run sweep, joblib n_jobs={n_jobs}_s"] = wall
-        out[f"  of which start-up and validation before launch (n_jobs={n_jobs})_s"] = \
-            before_launch
+        out[f"  start-up and validation before launch (n_jobs={n_jobs})_s"] = before_launch
+        out[f"  steady time per job (n_jobs={n_jobs})_s"] = steady
     out["speed-up 1 -> 2 workers"] = (out["40-run sweep, joblib n_jobs=1_s"]
                                       / out["40-run sweep, joblib n_jobs=2_s"])
+    out["  steady speed-up 1 -> 2 workers"] = (out["  steady time per job (n_jobs=1)_s"]
+                                               / out["  steady time per job (n_jobs=2)_s"])
     return out
 
 
@@ -152,7 +172,7 @@ def scale(tmp: Path) -> dict:
     preloads = ",".join(str(p) for p in range(0, 5000, 500))            # 10 preloads
     speeds = ",".join(f"{15 + 1.4 * i:.1f}" for i in range(10))         # 10 speeds, 15-27.6
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    wall, rows, before_launch = sweep(["diff=plate", f"diff.ramp_angle_drive_deg={angles}",
+    wall, rows, before_launch, steady = sweep(["diff=plate", f"diff.ramp_angle_drive_deg={angles}",
                         f"diff.preload_n={preloads}", f"manoeuvre.speed_mps={speeds}",
                         "hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2"], tmp, "doe")
     job_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
@@ -165,6 +185,7 @@ def scale(tmp: Path) -> dict:
     report_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     return {"runs": rows, "wall_s": wall, "runs_per_s": rows / wall,
             "start-up and validation before launch_s": before_launch,
+            "steady time per job (2 workers)_s": steady,
             "peak RSS of the sweep's processes_MB": max(job_rss, before) / 1024,
             "aggregation_s": agg_wall, "report_s": rep_wall,
             "peak RSS incl. aggregation and report_MB": report_rss / 1024,
@@ -175,8 +196,8 @@ def accuracy() -> list[dict]:
     from pipeline.build import compose_inputs
 
     rows = []
-    for dt in (0.004, 0.002, 0.001, 0.0005, 0.00025):
-        log = "0.02" if dt > 0.002 else "0.01"
+    for dt in (0.005, 0.004, 0.0025, 0.002, 0.00125, 0.001, 0.0005, 0.00025):
+        log = "0.02" if dt == 0.004 else "0.01"
         inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5", f"solver.dt_s={dt}",
                                 f"solver.log_interval_s={log}")
         inputs.simulate()

@@ -1,6 +1,6 @@
 """Run a manoeuvre: fixed-step integration of the car, driver and differential.
 
-Scheme: classical 4th-order Runge-Kutta with a fixed step (default 2 ms, conf/solver).
+Scheme: classical 4th-order Runge-Kutta with a fixed step (default 2.5 ms, conf/solver).
 Deterministic: the same inputs give the same bits. Per step, in this order:
 
 1. the driver samples the state (path preview, PI throttle with slip saturation on the
@@ -11,11 +11,13 @@ Deterministic: the same inputs give the same bits. Per step, in this order:
 3. the four RK4 stages are taken with that mode held, so the mode never chatters inside a step.
 
 Why it is stable: the stiffest modes are the wheel-spin modes, with time constant
-J_w V / (K_x R^2) (about 2 ms at 20 m/s for these tyres, less at low speed; near the force
-peak the slip stiffness, and with it the mode's stiffness, falls), inside RK4's stability
-limit (|lambda dt| < 2.78) over the manoeuvres' speeds at 2 ms; lock-up is a mode switch, not
-a stiff spring, so a locked pair adds no stiff mode; the steering lag (30 ms) and the
-load-transfer filters (20 ms) are slow by comparison. The tests check step convergence.
+J_w V / (K_x R^2) (a few ms at the manoeuvres' speeds for these tyres, shorter at low speed
+and high load; near the force peak the slip stiffness, and with it the mode's stiffness,
+falls), to be kept inside RK4's stability limit |lambda dt| < 2.78; lock-up is a mode switch,
+not a stiff spring, so a locked pair adds no stiff mode; the steering lag (30 ms) and the
+load-transfer filters (20 ms) are slow by comparison. Empirically the corner and skid pan
+results do not change between 2 and 4 ms and first move at 5 ms; the default 2.5 ms keeps a
+factor 2 from there. The tests check step convergence.
 
 Runs end with status ``ok`` (corner finished, skid pan limit reached) or ``failed`` with a
 reason (path error exceeded, spin, non-finite state, time limit, path end), never a hang: the

@@ -348,7 +348,8 @@ def test_config_errors():
         Differential.from_config({**plate, "vc_gap_m": 0.001})
     with pytest.raises(ParameterError, match=r"diff.preload_newton=5: unknown differential key"):
         Differential.from_config({**plate, "preload_newton": 5})
-    with pytest.raises(ParameterError, match=r"diff.vc_gap_m=0.0: must be between 0 and 0.01 m \(excluding 0"):
+    with pytest.raises(ParameterError,
+                       match=r"diff.vc_gap_m=0.0: must be between 0 and 0.01 m \(excluding 0"):
         Differential.from_config({**vcp, "vc_gap_m": 0.0})
     del plate["preload_n"]
     with pytest.raises(ParameterError, match=r"diff.preload_n=None: required for diff kind"):

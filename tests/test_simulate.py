@@ -29,8 +29,8 @@ def corners():
 @pytest.mark.parametrize("speed", [15.0, 27.5])
 @pytest.mark.parametrize("kind", ["open", "vcp"])
 def test_halving_the_step_changes_little(kind, speed, corners):
-    """Default step (conf/solver: 2 ms) against half of it."""
-    fine = corner(kind, speed, "solver.dt_s=0.001").summary
+    """Default step (conf/solver: 2.5 ms) against half of it."""
+    fine = corner(kind, speed, "solver.dt_s=0.00125").summary
     base = corners[(kind, speed)].summary
     assert base.status == fine.status == "ok"
     assert abs(base.manoeuvre_time_s - fine.manoeuvre_time_s) < 1e-3
