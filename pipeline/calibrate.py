@@ -91,7 +91,13 @@ def calibrate(params: list[Parameter], targets: dict[str, float],
     bases = {diff: compose_config("manoeuvre=skidpan", f"diff={diff}", *overrides)
              for diff in targets}
     keys = [p.key for p in params]
-    start = [float(OmegaConf.select(next(iter(bases.values())), k)) for k in keys]
+    start = []
+    for key in keys:
+        value = OmegaConf.select(next(iter(bases.values())), key)
+        if not isinstance(value, int | float) or isinstance(value, bool):
+            raise ValueError(f"--param {key}: not a number in the composed config ({value!r}); "
+                             f"set a start value, e.g. with the override +{key}=1.0")
+        start.append(float(value))
     for p, x in zip(params, start, strict=True):
         if not p.lower <= x <= p.upper:
             raise ValueError(f"{p.key}={x}: the start value must be between {p.lower} and "

@@ -43,6 +43,14 @@ def test_start_outside_the_bounds_is_one_clear_error():
                             {"open": 14.0})
 
 
+def test_a_key_missing_from_the_config_is_one_clear_error():
+    with pytest.raises(ValueError, match=r"--param tyre.scaling.LYKA: not a number in the "
+                                         r"composed config \(None\); set a start value, e.g. "
+                                         r"with the override \+tyre.scaling.LYKA=1.0"):
+        calibrate.calibrate([calibrate.Parameter("tyre.scaling.LYKA", 0.5, 2.0)],
+                            {"open": 14.0})
+
+
 def test_round_trip_recovers_the_parameters_that_made_the_targets():
     """Targets simulated at known values; the fit from the defaults must find those values."""
     targets = {d: calibrate.skidpan_limit_mps2(

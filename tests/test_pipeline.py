@@ -111,6 +111,14 @@ def test_single_run_bad_value_is_one_line_exit_2(tmp_path):
         "(excluding 0, excluding 84.2894)"]
 
 
+def test_full_traceback_only_with_hydra_full_error(tmp_path):
+    done = run(["diff.ramp_angle_drive_deg=95", f"hydra.run.dir={tmp_path / 'r'}"], tmp_path,
+               check=False, env={**os.environ, "HYDRA_FULL_ERROR": "1"})
+    assert done.returncode == 1
+    assert "Traceback (most recent call last)" in done.stderr
+    assert "ParameterError: diff.ramp_angle_drive_deg=95.0: must be between" in done.stderr
+
+
 def test_wrong_type_and_unknown_option_keep_hydras_message_without_traceback(tmp_path):
     wrong = run(["vehicle.mass_kg=abc", f"hydra.run.dir={tmp_path / 'r'}"], tmp_path,
                 check=False)
