@@ -65,7 +65,7 @@ class Calibration:
     targets: dict[str, float]
     limits_mps2: dict[str, float]
     residuals_mps2: dict[str, float]
-    evaluations: int
+    evaluations: int  # parameter sets simulated (finite-difference steps and the final check)
     optimizer_status: str
 
 
@@ -76,13 +76,19 @@ def read_targets(path: Path) -> dict[str, float]:
         return {row["diff"]: float(row["lateral_acceleration_limit_mps2"]) for row in rows}
 
 
-def skidpan_limit_mps2(base: DictConfig, values: dict[str, float]) -> tuple[float, str]:
-    """The simulated skid pan limit of ``base`` with ``values`` set; (limit, status)."""
+def skidpan_limit_mps2(base: DictConfig, values: dict[str, float]) -> float:
+    """The simulated skid pan limit of ``base`` with ``values`` set.
+
+    A failed run (no limit to fit) is a ValueError naming the values and the reason.
+    """
     cfg = base.copy()
     for key, value in values.items():
         OmegaConf.update(cfg, key, float(value), merge=False)
     summary = build_inputs(cfg).simulate().summary
-    return summary.lateral_acceleration_limit_mps2, summary.status
+    if summary.status != "ok":
+        raise ValueError(f"skid pan ({cfg.diff.kind}) failed at {values}: {summary.error}; "
+                         "narrow the --param bounds")
+    return summary.lateral_acceleration_limit_mps2
 
 
 def calibrate(params: list[Parameter], targets: dict[str, float],
@@ -108,10 +114,9 @@ def calibrate(params: list[Parameter], targets: dict[str, float],
         values = dict(zip(keys, x, strict=True))
         out = {}
         for diff, base in bases.items():
-            limit, status = skidpan_limit_mps2(base, values)
-            rows.append({"evaluation": len(rows), "diff": diff, **values,
-                         "lateral_acceleration_limit_mps2": limit, "status": status})
-            out[diff] = limit
+            out[diff] = skidpan_limit_mps2(base, values)
+            rows.append({"evaluation": len(rows) // len(bases), "diff": diff, **values,
+                         "lateral_acceleration_limit_mps2": out[diff]})
         return out
 
     def residuals(x: np.ndarray) -> np.ndarray:
@@ -127,7 +132,7 @@ def calibrate(params: list[Parameter], targets: dict[str, float],
     return Calibration(keys=keys, start=start, fitted=fitted, targets=targets,
                        limits_mps2=final,
                        residuals_mps2={d: final[d] - targets[d] for d in targets},
-                       evaluations=int(fit.nfev), optimizer_status=fit.message), rows
+                       evaluations=len(rows) // len(bases), optimizer_status=fit.message), rows
 
 
 def option_file(cfg: DictConfig, key: str) -> Path:

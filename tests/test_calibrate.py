@@ -54,7 +54,7 @@ def test_a_key_missing_from_the_config_is_one_clear_error():
 def test_round_trip_recovers_the_parameters_that_made_the_targets():
     """Targets simulated at known values; the fit from the defaults must find those values."""
     targets = {d: calibrate.skidpan_limit_mps2(
-        compose_config("manoeuvre=skidpan", f"diff={d}"), ROUND_TRIP)[0]
+        compose_config("manoeuvre=skidpan", f"diff={d}"), ROUND_TRIP)
         for d in ("open", "locked")}
     params = [calibrate.Parameter.parse(p) for p in calibrate.DEFAULT_PARAMS]
     result, rows = calibrate.calibrate(params, targets)
@@ -62,7 +62,13 @@ def test_round_trip_recovers_the_parameters_that_made_the_targets():
         assert value == pytest.approx(ROUND_TRIP[key], abs=0.005), key
     assert all(abs(r) < 0.02 for r in result.residuals_mps2.values())
     assert {row["diff"] for row in rows} == {"open", "locked"}
-    assert len(rows) >= 2 * result.evaluations
+    assert len(rows) == 2 * (rows[-1]["evaluation"] + 1) == 2 * result.evaluations
+
+
+def test_a_failed_skidpan_is_one_clear_error():
+    base = compose_config("manoeuvre=skidpan", "diff=open")
+    with pytest.raises(ValueError, match=r"skid pan \(open\) failed at .*narrow the --param"):
+        calibrate.skidpan_limit_mps2(base, {"manoeuvre.laps": 0.5})  # circle ends first
 
 
 def test_config_diff_names_the_files_and_changes_nothing_without_write():

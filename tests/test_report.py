@@ -7,6 +7,7 @@ import math
 import shutil
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import nbformat
@@ -130,8 +131,10 @@ def test_corrupt_and_altered_results_are_caught(study):
     assert any(str(truncated.parent) in gap and "checksum" in gap for gap in loaded.gaps)
     # the report shows the truncated run as a gap, not as data
     out = study / "report_tampered"
-    with pytest.warns(UserWarning, match="corrupt run"):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         report.write_report([sweep], out)
+    assert any("corrupt run" in str(w.message) for w in caught)
     table1 = pd.read_csv(out / "table1.csv")
     cell = table1[(table1["diff"] == rows[0]["diff"]) & (table1["speed_mps"] == 15.0)]
     assert cell["ours"].isna().all()
