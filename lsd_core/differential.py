@@ -42,7 +42,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from lsd_core.compiled import jit
-from lsd_core.params import ParameterError, check_count, check_fields
+from lsd_core.params import ParameterError, check_below, check_count, check_fields
 
 RPM_PER_RADPS = 60.0 / (2.0 * math.pi)
 M2PS_PER_MM2PS = 1e-6
@@ -198,11 +198,7 @@ class PlateParams:
             "c_mu3": (0.0, 1.0, True, False, ""),
         })
         check_count(f"{self.prefix}.friction_faces", self.friction_faces, high=100)
-        if self.plate_inner_radius_m >= self.plate_outer_radius_m:
-            raise ParameterError(f"{self.prefix}.plate_inner_radius_m",
-                                 self.plate_inner_radius_m,
-                                 "must be below plate_outer_radius_m="
-                                 f"{self.plate_outer_radius_m:g}")
+        check_below(self, self.prefix, "plate_inner_radius_m", "plate_outer_radius_m")
         # The ramp only clamps the plates while cos(th) > mu_r sin(th): th < atan(1/mu_r).
         limit = math.degrees(math.atan(1.0 / self.ramp_friction)) if self.ramp_friction else 90.0
         for name in ("ramp_angle_drive_deg", "ramp_angle_coast_deg"):
@@ -268,9 +264,7 @@ class ViscousParams:
             "vc_critical_shear_rate_1ps": (0.0, 1e6, True, False, "1/s"),
             "vc_shear_thinning_exponent": (0.0, 1.0, False, False, ""),
         })
-        if self.vc_inner_radius_m >= self.vc_outer_radius_m:
-            raise ParameterError(f"{self.prefix}.vc_inner_radius_m", self.vc_inner_radius_m,
-                                 f"must be below vc_outer_radius_m={self.vc_outer_radius_m:g}")
+        check_below(self, self.prefix, "vc_inner_radius_m", "vc_outer_radius_m")
 
     def viscosity_m2ps(self, shear_rate_1ps):
         """Kinematic viscosity (m^2/s) of the fluid at a shear rate (1/s)."""

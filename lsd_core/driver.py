@@ -28,7 +28,7 @@ from typing import ClassVar
 import numpy as np
 
 from lsd_core.compiled import jit
-from lsd_core.params import ParameterError, check_fields
+from lsd_core.params import ParameterError, check_below, check_fields
 from lsd_core.path import project
 
 RADPS_PER_RPM = 2.0 * math.pi / 60.0
@@ -82,9 +82,7 @@ class DriverParams:
         if any(not (0.0 <= g <= 100.0) for g in gains):
             raise ParameterError(f"{self.prefix}.preview_gains_radpm", list(gains),
                                  "must be between 0 and 100 rad/m")
-        if self.downshift_rpm >= self.upshift_rpm:
-            raise ParameterError(f"{self.prefix}.downshift_rpm", self.downshift_rpm,
-                                 f"must be below upshift_rpm={self.upshift_rpm:g}")
+        check_below(self, self.prefix, "downshift_rpm", "upshift_rpm")
         object.__setattr__(self, "preview_times_s", times)
         object.__setattr__(self, "preview_gains_radpm", gains)
 
@@ -92,15 +90,16 @@ class DriverParams:
 @jit
 def preview_steer_rad(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m, x_m: float,
                       y_m: float, heading_rad: float, speed_mps: float, s_hint_m: float,
-                      preview_times_s: np.ndarray, preview_gains_radpm: np.ndarray,
-                      heading_gain: float, error_limit_m: float, minimum_speed_mps: float,
-                      steer_limit_rad: float, integral_gain: float,
-                      error_integral_ms: float) -> float:
+                      path_heading_rad: float, preview_times_s: np.ndarray,
+                      preview_gains_radpm: np.ndarray, heading_gain: float,
+                      error_limit_m: float, minimum_speed_mps: float, steer_limit_rad: float,
+                      integral_gain: float, error_integral_ms: float) -> float:
     """Steering command (road wheel angle, rad; > 0 steers left) from path preview.
 
     delta = -sum_i K_i sat(e_i) - K_psi (psi - psi_path) - K_I int(e_0 dt), with e_i the
     lateral offset from the path (> 0 to its left) of the point ``max(speed, v_min) t_i`` ahead
-    along the car's heading and e_0 that of the car itself.
+    along the car's heading and e_0 that of the car itself; ``s_hint_m`` and
+    ``path_heading_rad`` are the car's own projection on the path (the caller has it).
     """
     reach = max(speed_mps, minimum_speed_mps)
     c, s = math.cos(heading_rad), math.sin(heading_rad)
@@ -110,9 +109,7 @@ def preview_steer_rad(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m, x
         _, e, _, _ = project(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m,
                              x_m + d * c, y_m + d * s, s_hint_m + d)
         delta -= preview_gains_radpm[i] * min(max(e, -error_limit_m), error_limit_m)
-    _, _, path_heading, _ = project(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m,
-                                    x_m, y_m, s_hint_m)
-    heading_error = (heading_rad - path_heading + math.pi) % (2.0 * math.pi) - math.pi
+    heading_error = (heading_rad - path_heading_rad + math.pi) % (2.0 * math.pi) - math.pi
     delta -= heading_gain * heading_error + integral_gain * error_integral_ms
     return min(max(delta, -steer_limit_rad), steer_limit_rad)
 

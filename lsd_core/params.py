@@ -68,6 +68,13 @@ def check_fields(obj: Any, prefix: str, ranges: dict[str, tuple]) -> None:
         object.__setattr__(obj, name, value)
 
 
+def check_below(obj: Any, prefix: str, name: str, upper_name: str) -> None:
+    """Raise unless field ``name`` of ``obj`` is below field ``upper_name`` (e.g. R_i < R_o)."""
+    value, upper = getattr(obj, name), getattr(obj, upper_name)
+    if value >= upper:
+        raise ParameterError(f"{prefix}.{name}", value, f"must be below {upper_name}={upper:g}")
+
+
 def _range_text(low: float, high: float, low_open: bool, high_open: bool, unit: str) -> str:
     unit = f" {unit}" if unit else ""
     if math.isinf(high):

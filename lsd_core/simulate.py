@@ -242,7 +242,8 @@ def _run(c, tyre, state, path, driver_arrays, driver_scalars, overall_ratios, sp
                 end = FAIL_NAN
         if end != RUNNING:
             break
-        s, e, _, _ = project(x0, y0, h0, seg_len, curv, s0, state[X], state[Y], s_prev)
+        s, e, path_heading, _ = project(x0, y0, h0, seg_len, curv, s0, state[X], state[Y],
+                                        s_prev)
         if is_corner and s >= total_length:
             finish_time = t_prev + dt * (total_length - s_prev) / (s - s_prev)
             end = FINISHED
@@ -274,9 +275,9 @@ def _run(c, tyre, state, path, driver_arrays, driver_scalars, overall_ratios, sp
             break
         # driver, sampled at the step start
         steer_cmd = preview_steer_rad(x0, y0, h0, seg_len, curv, s0, state[X], state[Y],
-                                      state[PSI], speed, s, preview_times, preview_gains,
-                                      heading_gain, error_limit, min_speed, steer_limit,
-                                      steer_ki, error_integral)
+                                      state[PSI], speed, s, path_heading, preview_times,
+                                      preview_gains, heading_gain, error_limit, min_speed,
+                                      steer_limit, steer_ki, error_integral)
         if abs(steer_cmd) < steer_limit:
             error_integral += (e - error_integral / steer_leak_s) * dt
         slip_over_peak = max(aux[A_KAPPA] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ], 1.0)),

@@ -148,15 +148,24 @@ def _missing(ax, names: list[str], study: Study, what: str) -> None:
         study.gaps.append(f"{what}: {text}")
 
 
+def _characteristics_panels(study: Study, what: str, second: str):
+    """Two side-by-side axes and the locking table and ``second`` characteristics table, or
+    None for the tables (marked on the figure as a gap) when either is missing."""
+    fig, axes = _pyplot().subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    tables = (study.characteristics.get(characteristics.LOCKING),
+              study.characteristics.get(second))
+    if any(t is None for t in tables):
+        _missing(axes[0], ["characteristics"], study, what)
+        return fig, axes, None
+    return fig, axes, tables
+
+
 def fig_plate(study: Study, out: Path) -> list[Path]:
     """Fig. 2: (a) normalised plate locking torque vs input torque, (b) normalised mu_p."""
-    plt = _pyplot()
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    table = study.characteristics.get(characteristics.LOCKING)
-    friction = study.characteristics.get(characteristics.FRICTION)
-    if table is None or friction is None:
-        _missing(ax_a, ["characteristics"], study, "Fig. 2")
-    else:
+    fig, (ax_a, ax_b), tables = _characteristics_panels(study, "Fig. 2",
+                                                        characteristics.FRICTION)
+    if tables is not None:
+        table, friction = tables
         plate = table[(table["diff"] == "plate") & (table["t_d_nm"].abs() <= T_D_PLOT_NM)]
         t_max = plate["t_lock_nm"].max()
         t_d_max = plate["t_d_nm"].abs().max()
@@ -185,13 +194,10 @@ def fig_plate(study: Study, out: Path) -> list[Path]:
 
 def fig_vc(study: Study, out: Path) -> list[Path]:
     """Fig. 3: (a) normalised VC locking torque vs omega_d, (b) viscosity vs shear rate."""
-    plt = _pyplot()
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    table = study.characteristics.get(characteristics.LOCKING)
-    viscosity = study.characteristics.get(characteristics.VISCOSITY)
-    if table is None or viscosity is None:
-        _missing(ax_a, ["characteristics"], study, "Fig. 3")
-    else:
+    fig, (ax_a, ax_b), tables = _characteristics_panels(study, "Fig. 3",
+                                                        characteristics.VISCOSITY)
+    if tables is not None:
+        table, viscosity = tables
         vc = table[(table["diff"] == "vc") & (table["t_d_nm"] == table["t_d_nm"].abs().min())]
         rpm = vc["omega_d_radps"] * RPM_PER_RADPS
         keep = rpm <= 300.0

@@ -26,8 +26,8 @@ def steer(path, x, y, heading, speed=20.0, times=(0.5,), gains=(0.1,), heading_g
           integral=0.0):
     return preview_steer_rad(path.x0_m, path.y0_m, path.heading0_rad, path.length_m,
                              path.curvature_1pm, path.s0_m, x, y, heading, speed, x,
-                             np.array(times), np.array(gains), heading_gain, 100.0, 5.0,
-                             math.radians(25.0), 0.1, integral)
+                             path.project(x, y, x)[2], np.array(times), np.array(gains),
+                             heading_gain, 100.0, 5.0, math.radians(25.0), 0.1, integral)
 
 
 def test_preview_steers_back_towards_the_path():

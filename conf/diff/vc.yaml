@@ -1,5 +1,5 @@
 # Viscous coupling across an open differential, paper Eq. 4 with a shear-thinning (Cross)
-# silicone fluid at a constant working temperature. Engineering estimates for a stiff racing
+# silicone fluid, isothermal at the paper's nominal 25 degC. Estimates for a stiff racing
 # coupling that fits inside a transaxle: its torque rises ~6 N m/rpm at small speed
 # differences (93 N m at the 15 rpm the 50 m bend imposes at 15 m/s; 127 N m at 25 rpm,
 # 267 N m at 100 rpm), above the plate diff's locking at cruise throttle, as the paper's
