@@ -94,7 +94,8 @@ def preview_steer_rad(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m, x
                       preview_gains_radpm: np.ndarray, heading_gain: float,
                       error_limit_m: float, minimum_speed_mps: float, steer_limit_rad: float,
                       integral_gain: float, error_integral_ms: float) -> float:
-    """Steering command (road wheel angle, rad; > 0 steers left) from path preview.
+    """Steering command (road wheel angle, rad; > 0 steers left) from path preview (after
+    Sharp, Casanova and Symonds 2000, see the module docstring).
 
     delta = -sum_i K_i sat(e_i) - K_psi (psi - psi_path) - K_I int(e_0 dt), with e_i the
     lateral offset from the path (> 0 to its left) of the point ``max(speed, v_min) t_i`` ahead
