@@ -6,8 +6,6 @@
 
 from __future__ import annotations
 
-import sys
-
 import hydra
 from omegaconf import DictConfig
 
@@ -22,5 +20,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
-    sys.exit(jobs.exit_status())
+    main()  # a multirun with failed jobs exits 1 from its summary callback

@@ -1,6 +1,7 @@
-"""lsd_core: the physics of the lsd-study tool (numpy and scipy only, no file output)."""
+"""lsd_core: the physics of the lsd-study tool (numpy and numba only, no file output)."""
 
-from lsd_core.differential import Differential, LockingTable, PlateParams, ViscousParams
+from lsd_core.differential import Differential, LockingTable
+from lsd_core.differentials import PlateParams, ViscousParams
 from lsd_core.params import ParameterError
 from lsd_core.tyre import MagicFormula, TirFileError, TyreForces
 

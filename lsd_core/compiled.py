@@ -24,10 +24,11 @@ _HERE = Path(__file__).resolve().parent
 
 
 def source_digest() -> str:
-    """sha256 over the names and contents of every lsd_core source file."""
+    """sha256 over the paths and contents of every lsd_core source file (subpackages too)."""
     digest = hashlib.sha256()
-    for path in sorted(_HERE.glob("*.py")):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    for path in sorted(_HERE.rglob("*.py")):
+        name = path.relative_to(_HERE).as_posix().encode()
+        digest.update(name + b"\0" + path.read_bytes() + b"\0")
     return digest.hexdigest()
 
 

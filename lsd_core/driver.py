@@ -23,15 +23,32 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
 from lsd_core.compiled import jit
 from lsd_core.params import ParameterError, check_below, check_fields
-from lsd_core.path import project
+from lsd_core.path import Path, project
+from lsd_core.units import RADPS_PER_RPM
 
-RADPS_PER_RPM = 2.0 * math.pi / 60.0
+
+class DriverGains(NamedTuple):
+    """The driver as the compiled loop reads it (SI units), from :meth:`DriverParams.gains`."""
+
+    preview_times_s: np.ndarray
+    preview_gains_radpm: np.ndarray
+    heading_gain: float
+    preview_error_limit_m: float
+    minimum_preview_speed_mps: float
+    steer_limit_rad: float
+    path_error_integral_gain_radpms: float
+    path_error_integral_time_s: float
+    speed_kp_per_mps: float
+    speed_ki_per_m: float
+    slip_saturation_gain: float
+    upshift_radps: float
+    downshift_radps: float
 
 
 @dataclass(frozen=True)
@@ -86,14 +103,21 @@ class DriverParams:
         object.__setattr__(self, "preview_times_s", times)
         object.__setattr__(self, "preview_gains_radpm", gains)
 
+    def gains(self) -> DriverGains:
+        """The kernel record of this driver (degrees and rpm converted to SI)."""
+        return DriverGains(
+            np.array(self.preview_times_s), np.array(self.preview_gains_radpm),
+            self.heading_gain, self.preview_error_limit_m, self.minimum_preview_speed_mps,
+            math.radians(self.steer_limit_deg), self.path_error_integral_gain_radpms,
+            self.path_error_integral_time_s, self.speed_kp_per_mps, self.speed_ki_per_m,
+            self.slip_saturation_gain, self.upshift_rpm * RADPS_PER_RPM,
+            self.downshift_rpm * RADPS_PER_RPM)
+
 
 @jit
-def preview_steer_rad(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m, x_m: float,
-                      y_m: float, heading_rad: float, speed_mps: float, s_hint_m: float,
-                      path_heading_rad: float, preview_times_s: np.ndarray,
-                      preview_gains_radpm: np.ndarray, heading_gain: float,
-                      error_limit_m: float, minimum_speed_mps: float, steer_limit_rad: float,
-                      integral_gain: float, error_integral_ms: float) -> float:
+def preview_steer_rad(path: Path, gains: DriverGains, x_m: float, y_m: float,
+                      heading_rad: float, speed_mps: float, s_hint_m: float,
+                      path_heading_rad: float, error_integral_ms: float) -> float:
     """Steering command (road wheel angle, rad; > 0 steers left) from path preview (after
     Sharp, Casanova and Symonds 2000, see the module docstring).
 
@@ -102,17 +126,19 @@ def preview_steer_rad(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m, x
     along the car's heading and e_0 that of the car itself; ``s_hint_m`` and
     ``path_heading_rad`` are the car's own projection on the path (the caller has it).
     """
-    reach = max(speed_mps, minimum_speed_mps)
+    reach = max(speed_mps, gains.minimum_preview_speed_mps)
     c, s = math.cos(heading_rad), math.sin(heading_rad)
+    error_limit_m = gains.preview_error_limit_m
+    times_s, weights_radpm = gains.preview_times_s, gains.preview_gains_radpm
     delta = 0.0
-    for i in range(preview_times_s.size):
-        d = reach * preview_times_s[i]
-        _, e, _, _ = project(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m,
-                             x_m + d * c, y_m + d * s, s_hint_m + d)
-        delta -= preview_gains_radpm[i] * min(max(e, -error_limit_m), error_limit_m)
+    for i in range(times_s.size):
+        d = reach * times_s[i]
+        _, e, _, _ = project(path, x_m + d * c, y_m + d * s, s_hint_m + d)
+        delta -= weights_radpm[i] * min(max(e, -error_limit_m), error_limit_m)
     heading_error = (heading_rad - path_heading_rad + math.pi) % (2.0 * math.pi) - math.pi
-    delta -= heading_gain * heading_error + integral_gain * error_integral_ms
-    return min(max(delta, -steer_limit_rad), steer_limit_rad)
+    delta -= (gains.heading_gain * heading_error
+              + gains.path_error_integral_gain_radpms * error_integral_ms)
+    return min(max(delta, -gains.steer_limit_rad), gains.steer_limit_rad)
 
 
 @jit
@@ -140,7 +166,7 @@ def throttle_update(speed_error_mps: float, integral_m: float, dt_s: float, kp: 
 def select_gear(gear: int, driven_wheel_speed_radps: float, overall_ratios: np.ndarray,
                 upshift_radps: float, downshift_radps: float) -> int:
     """Gear index (0 = first) after an instant up- or downshift at the shift speeds."""
-    if gear + 1 < overall_ratios.size and \
+    if gear + 1 < len(overall_ratios) and \
             driven_wheel_speed_radps * overall_ratios[gear] > upshift_radps:
         return gear + 1
     if gear > 0 and driven_wheel_speed_radps * overall_ratios[gear] < downshift_radps and \

@@ -9,19 +9,21 @@ point is to the left of the path.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from lsd_core.compiled import jit
-from lsd_core.params import check_number
+from lsd_core.params import ParameterError, check_number
 
 RIGHT, LEFT = -1, 1
 
 
-@dataclass(frozen=True)
-class Path:
-    """Segment arrays: start point, start heading, length, curvature and start distance."""
+class Path(NamedTuple):
+    """Segment arrays: start point, start heading, length, curvature and start distance.
+
+    A record of arrays, so the compiled loop takes it whole (:func:`project`).
+    """
 
     x0_m: np.ndarray
     y0_m: np.ndarray
@@ -57,8 +59,7 @@ class Path:
 
     def project(self, x_m: float, y_m: float, s_hint_m: float = 0.0) -> tuple[float, ...]:
         """(s, lateral error, path heading, curvature) of the nearest path point."""
-        return project(self.x0_m, self.y0_m, self.heading0_rad, self.length_m,
-                       self.curvature_1pm, self.s0_m, x_m, y_m, s_hint_m)
+        return project(self, x_m, y_m, s_hint_m)
 
 
 def corner_path(entry_length_m: float, radius_m: float, turn_angle_rad: float,
@@ -85,7 +86,7 @@ def circle_path(radius_m: float, direction: int, laps: float) -> Path:
 
 def _check_direction(direction: int) -> None:
     if direction not in (LEFT, RIGHT):
-        raise ValueError(f"manoeuvre.direction={direction!r}: must be 1 (left) or -1 (right)")
+        raise ParameterError("manoeuvre.direction", direction, "must be 1 (left) or -1 (right)")
 
 
 @jit
@@ -123,7 +124,7 @@ def _project_segment(x0, y0, heading0, length, curvature, x, y, u_hint):
 
 
 @jit
-def project(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m, x_m: float, y_m: float,
+def project(path: Path, x_m: float, y_m: float,
             s_hint_m: float) -> tuple[float, float, float, float]:
     """Project a point on the path: (s, lateral error, path heading, path curvature).
 
@@ -132,6 +133,7 @@ def project(x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m, x_m: float,
     was clamped, the lateral error is the distance to that end point. ``s_hint`` (the last
     known s) picks the lap on a circle and breaks ties.
     """
+    x0_m, y0_m, heading0_rad, length_m, curvature_1pm, s0_m = path
     n = s0_m.size
     best_s, best_lat, best_head, best_curv = s_hint_m, 0.0, heading0_rad[0], curvature_1pm[0]
     best_cost = math.inf

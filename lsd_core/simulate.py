@@ -28,30 +28,60 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
-from typing import ClassVar
+from dataclasses import dataclass, field, fields
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from lsd_core.compiled import jit
-from lsd_core.differential import STUCK, Differential, next_lock_mode
+from lsd_core.channels import (
+    C_ALPHA,
+    C_AX,
+    C_AY,
+    C_DISTANCE,
+    C_ENGINE,
+    C_FX,
+    C_FX_PEAK,
+    C_FY,
+    C_FY_PEAK,
+    C_FZ,
+    C_GEAR,
+    C_HEADING,
+    C_KAPPA,
+    C_LOCKED,
+    C_MDIFF,
+    C_MTOTAL,
+    C_PATH_ERROR,
+    C_ROLL,
+    C_SIDESLIP,
+    C_SPEED,
+    C_STEER,
+    C_TARGET,
+    C_TBIAS,
+    C_TD,
+    C_THROTTLE,
+    C_TIME,
+    C_TLOCK,
+    C_WHEEL_SPEED,
+    C_X,
+    C_Y,
+    C_YAW_RATE,
+    CHANNELS,
+    N_CHANNELS,
+)
+from lsd_core.compiled import jit, jit_inline
+from lsd_core.differential import STUCK, Differential, DiffModel, next_lock_mode
 from lsd_core.driver import (
-    RADPS_PER_RPM,
+    DriverGains,
     DriverParams,
     preview_steer_rad,
     select_gear,
     starting_gear,
     throttle_update,
 )
-from lsd_core.manoeuvre import ManoeuvreParams
+from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel
 from lsd_core.params import ParameterError, check_fields
-from lsd_core.path import project
-from lsd_core.tyre import (
-    MagicFormula,
-    mf_forces_scalar,
-    peak_friction_scalar,
-    peak_slip_ratio_scalar,
-)
+from lsd_core.path import Path, project
+from lsd_core.tyre import MagicFormula, peak_friction_scalar, peak_slip_ratio_scalar
 from lsd_core.vehicle import (
     A_ALPHA,
     A_AX,
@@ -67,8 +97,6 @@ from lsd_core.vehicle import (
     A_TD,
     A_TLOCK,
     A_TROAD,
-    AYF,
-    GRAVITY_MPS2,
     N_AUX,
     N_STATE,
     PHI,
@@ -78,29 +106,15 @@ from lsd_core.vehicle import (
     VY,
     W_FL,
     W_FR,
+    Commands,
     R,
+    VehicleConstants,
     VehicleParams,
     X,
     Y,
     derivatives,
-    engine_torque_nm,
-    wheel_loads_n,
+    steady_straight_state,
 )
-
-WHEELS = ("fl", "fr", "rl", "rr")
-CHANNELS = (
-    "time_s", "x_m", "y_m", "heading_rad", "distance_m", "speed_mps", "target_speed_mps",
-    "longitudinal_acceleration_mps2", "lateral_acceleration_mps2", "yaw_rate_radps",
-    "sideslip_rad", "roll_rad", "road_wheel_angle_rad", "throttle", "gear",
-    "engine_speed_radps", "path_error_m",
-    *(f"wheel_speed_{w}_radps" for w in WHEELS), *(f"slip_ratio_{w}" for w in WHEELS),
-    *(f"slip_angle_{w}_rad" for w in WHEELS), *(f"fx_{w}_n" for w in WHEELS),
-    *(f"fy_{w}_n" for w in WHEELS), *(f"fz_{w}_n" for w in WHEELS),
-    "diff_input_torque_nm", "diff_locking_torque_nm", "diff_bias_torque_nm", "diff_locked",
-    "diff_yaw_moment_nm", "total_yaw_moment_nm",
-    *(f"fx_peak_{w}_n" for w in WHEELS), *(f"fy_peak_{w}_n" for w in WHEELS),
-)
-N_CHANNELS = len(CHANNELS)
 
 # end reasons of the compiled loop
 RUNNING, FINISHED, LIMIT_PATH, LIMIT_SPEED, FAIL_PATH, FAIL_SPIN, FAIL_NAN, FAIL_TIME, \
@@ -113,7 +127,9 @@ REASONS = {
 }
 # events
 EV_LOCK, EV_UNLOCK, EV_GEAR = 1, 2, 3
+EVENT_NAMES = {EV_LOCK: "lock", EV_UNLOCK: "unlock", EV_GEAR: "gear"}
 SPIN_SIDESLIP_RAD = math.radians(30.0)
+MAX_EVENTS = 1000
 
 
 @dataclass(frozen=True)
@@ -138,18 +154,30 @@ class SolverParams:
         return round(self.log_interval_s / self.dt_s)
 
 
+def _unit(unit: str, measured: bool = False):
+    """A :class:`Summary` field: its SI unit; ``measured`` marks a number of the machine (wall
+    time), not of the physics, which a re-simulation need not reproduce."""
+    return field(metadata={"unit": unit, "measured": measured})
+
+
 @dataclass(frozen=True)
 class Summary:
-    """The run's headline numbers (NaN where a number does not apply)."""
+    """The run's headline numbers (NaN where a number does not apply): the one result schema
+    of a run, from which the stored result, the job rows and verify's comparison come."""
 
-    status: str
-    error: str
-    manoeuvre_time_s: float
-    peak_lateral_acceleration_mps2: float
-    lateral_acceleration_limit_mps2: float
-    max_path_error_m: float
-    sim_wall_time_s: float
-    end_time_s: float
+    status: str = _unit("")
+    error: str = _unit("")
+    manoeuvre_time_s: float = _unit("s")
+    peak_lateral_acceleration_mps2: float = _unit("m/s^2")
+    lateral_acceleration_limit_mps2: float = _unit("m/s^2")
+    max_path_error_m: float = _unit("m")
+    end_time_s: float = _unit("s")
+    sim_wall_time_s: float = _unit("s", measured=True)
+
+
+#: The physics numbers of :class:`Summary` (what a re-simulation must reproduce).
+SUMMARY_NUMBERS = tuple(f.name for f in fields(Summary)
+                        if f.type in ("float", float) and not f.metadata["measured"])
 
 
 @dataclass(frozen=True)
@@ -161,300 +189,310 @@ class SimulationResult:
     summary: Summary
     steps: int = 0
     derivative_evaluations: int = 0
-    initial_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+# --------------------------------------------------------------------------------------------
+# Kernel records and the compiled loop
+# --------------------------------------------------------------------------------------------
+
+
+class Stepping(NamedTuple):
+    """Fixed step and logging of the compiled loop."""
+
+    dt_s: float
+    log_every: int
+    max_steps: int
+
+
+class Start(NamedTuple):
+    """The start: state (changed in place as the run goes), gear index, speed integral (m)."""
+
+    state: np.ndarray
+    gear: int
+    speed_integral_m: float
+
+
+class Recorder(NamedTuple):
+    """Output buffers: the time-series rows and the (time, code, value) events."""
+
+    log: np.ndarray
+    events: np.ndarray
+
+
+class Workspace(NamedTuple):
+    """Scratch arrays of the RK4 stages."""
+
+    k1: np.ndarray
+    k2: np.ndarray
+    k3: np.ndarray
+    k4: np.ndarray
+    stage: np.ndarray
+    aux: np.ndarray
+    stage_aux: np.ndarray
+
+
+class DriverState(NamedTuple):
+    """The driver's memory between steps."""
+
+    gear: int
+    speed_integral_m: float
+    error_integral_ms: float
+
+
+class Sample(NamedTuple):
+    """What a log row needs beyond the state and the aux outputs."""
+
+    t_s: float
+    distance_m: float
+    path_error_m: float
+    target_mps: float
+    throttle: float
+    gear: int
+    mode: int
 
 
 @jit
-def _log_row(row, tyre, t, state, aux, s, e, target, throttle, gear, mode, spool):
+def _log_row(row, tyre, diff: DiffModel, state, aux, sample: Sample) -> None:
     """One time-series row; the fx_peak/fy_peak channels are each tyre's pure-slip peak forces
     at its current load (its friction limit, for the force-saturation figures)."""
     vx, vy = state[VX], state[VY]
-    values = (t, state[X], state[Y], state[PSI], s, math.hypot(vx, vy), target, aux[A_AX],
-              aux[A_AY], state[R], math.atan2(vy, max(abs(vx), 1e-9)), state[PHI],
-              state[STEER], throttle, gear + 1.0, aux[A_ENGINE], e)
-    for k in range(len(values)):
-        row[k] = values[k]
-    k = len(values)
+    row[C_TIME], row[C_X], row[C_Y], row[C_HEADING] = sample.t_s, state[X], state[Y], state[PSI]
+    row[C_DISTANCE], row[C_SPEED], row[C_TARGET] = (sample.distance_m, math.hypot(vx, vy),
+                                                    sample.target_mps)
+    row[C_AX], row[C_AY], row[C_YAW_RATE] = aux[A_AX], aux[A_AY], state[R]
+    row[C_SIDESLIP] = math.atan2(vy, max(abs(vx), 1e-9))
+    row[C_ROLL], row[C_STEER], row[C_THROTTLE] = state[PHI], state[STEER], sample.throttle
+    row[C_GEAR], row[C_ENGINE] = sample.gear + 1.0, aux[A_ENGINE]
+    row[C_PATH_ERROR] = sample.path_error_m
     for i in range(4):
-        row[k + i] = state[W_FL + i]
-        row[k + 4 + i] = aux[A_KAPPA + i]
-        row[k + 8 + i] = aux[A_ALPHA + i]
-        row[k + 12 + i] = aux[A_FX + i]
-        row[k + 16 + i] = aux[A_FY + i]
-        row[k + 20 + i] = aux[A_FZ + i]
-    k += 24
-    row[k] = aux[A_TD]
-    row[k + 1] = abs(aux[A_TBIAS]) if spool else aux[A_TLOCK]
-    row[k + 2] = aux[A_TBIAS]
-    row[k + 3] = 1.0 if mode == STUCK else 0.0
-    row[k + 4] = aux[A_MDIFF]
-    row[k + 5] = aux[A_MTOTAL]
-    k += 6
-    for i in range(4):
-        fz = max(aux[A_FZ + i], 1.0)
-        mu_x, mu_y = peak_friction_scalar(tyre, fz)
-        row[k + i] = mu_x * max(aux[A_FZ + i], 0.0)
-        row[k + 4 + i] = mu_y * max(aux[A_FZ + i], 0.0)
+        row[C_WHEEL_SPEED + i] = state[W_FL + i]
+        row[C_KAPPA + i] = aux[A_KAPPA + i]
+        row[C_ALPHA + i] = aux[A_ALPHA + i]
+        row[C_FX + i] = aux[A_FX + i]
+        row[C_FY + i] = aux[A_FY + i]
+        row[C_FZ + i] = aux[A_FZ + i]
+        mu_x, mu_y = peak_friction_scalar(tyre, max(aux[A_FZ + i], 1.0))
+        row[C_FX_PEAK + i] = mu_x * max(aux[A_FZ + i], 0.0)
+        row[C_FY_PEAK + i] = mu_y * max(aux[A_FZ + i], 0.0)
+    row[C_TD] = aux[A_TD]
+    row[C_TLOCK] = abs(aux[A_TBIAS]) if diff.spool else aux[A_TLOCK]
+    row[C_TBIAS] = aux[A_TBIAS]
+    row[C_LOCKED] = 1.0 if sample.mode == STUCK else 0.0
+    row[C_MDIFF], row[C_MTOTAL] = aux[A_MDIFF], aux[A_MTOTAL]
+
+
+@jit_inline
+def _record(events: np.ndarray, n_events: int, t_s: float, code: int, value: int) -> int:
+    """Append an event if there is room; returns the new count."""
+    if n_events < events.shape[0]:
+        events[n_events, 0], events[n_events, 1], events[n_events, 2] = t_s, code, value
+        return n_events + 1
+    return n_events
+
+
+@jit_inline
+def _finite(state: np.ndarray) -> bool:
+    """Whether every state variable is finite (a loop: no temporary array in the hot loop)."""
+    finite = True
+    for i in range(state.size):
+        finite = finite and math.isfinite(state[i])
+    return finite
+
+
+@jit_inline
+def _end_reason(man: ManoeuvreModel, state: np.ndarray, s_m: float, total_length_m: float,
+                at_time_limit: bool) -> int:
+    """The end by the path end, a spin or the time limit (in that order), else RUNNING."""
+    if s_m >= total_length_m:
+        return FINISHED if man.finishes_at_path_end else FAIL_PATH_END
+    if abs(math.atan2(state[VY], max(abs(state[VX]), 1e-9))) > SPIN_SIDESLIP_RAD:
+        return FAIL_SPIN
+    if at_time_limit:
+        return FAIL_TIME
+    return RUNNING
+
+
+@jit_inline
+def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, state, aux,
+                 where, target_mps: float, dt_s: float,
+                 memory: DriverState) -> tuple[Commands, DriverState]:
+    """The driver sampled at the step start: preview steering, PI throttle with slip
+    saturation (on the previous step's slips, ``aux``), gear; ``where`` is the car's own
+    projection on the path (s, lateral error, path heading, curvature)."""
+    s, e, path_heading, _ = where
+    speed = math.hypot(state[VX], state[VY])
+    steer_cmd = preview_steer_rad(path, gains, state[X], state[Y], state[PSI], speed, s,
+                                  path_heading, memory.error_integral_ms)
+    error_integral = memory.error_integral_ms
+    if abs(steer_cmd) < gains.steer_limit_rad:
+        error_integral += (e - error_integral / gains.path_error_integral_time_s) * dt_s
+    slip_over_peak = max(aux[A_KAPPA] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ], 1.0)),
+                         aux[A_KAPPA + 1] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ + 1],
+                                                                             1.0)))
+    throttle, integral = throttle_update(target_mps - speed, memory.speed_integral_m, dt_s,
+                                         gains.speed_kp_per_mps, gains.speed_ki_per_m,
+                                         slip_over_peak, gains.slip_saturation_gain)
+    gear = select_gear(memory.gear, 0.5 * (state[W_FL] + state[W_FR]), car.overall_ratios,
+                       gains.upshift_radps, gains.downshift_radps)
+    return (Commands(steer_cmd, throttle, car.overall_ratios[gear]),
+            DriverState(gear, integral, error_integral))
+
+
+@jit_inline
+def _lock_step(car: VehicleConstants, tyre, diff: DiffModel, state, commands: Commands,
+               mode: int, work: Workspace) -> tuple[int, int]:
+    """Derivative at the step start and the lock mode for the step (the lock-up rule of
+    :func:`lsd_core.differential.next_lock_mode`; on a change, or wheel speeds merged on
+    sticking, the derivative again). Returns (mode, derivative evaluations)."""
+    k1, aux = work.k1, work.aux
+    derivatives(car, tyre, diff, state, commands, mode, k1, aux)
+    if diff.spool:
+        return mode, 1
+    new_mode, w_l, w_r = next_lock_mode(mode, state[W_FL], state[W_FR], aux[A_TROAD],
+                                        aux[A_TROAD + 1], aux[A_TLOCK])
+    if new_mode == mode and w_l == state[W_FL] and w_r == state[W_FR]:
+        return mode, 1
+    state[W_FL], state[W_FR] = w_l, w_r
+    derivatives(car, tyre, diff, state, commands, new_mode, k1, aux)
+    return new_mode, 2
+
+
+@jit_inline
+def _rk4_step(car: VehicleConstants, tyre, diff: DiffModel, state, commands: Commands,
+              mode: int, dt_s: float, work: Workspace) -> None:
+    """Classical RK4 from ``work.k1`` (the derivative at the step start), inputs and mode held."""
+    k1, k2, k3, k4, tmp, aux = work.k1, work.k2, work.k3, work.k4, work.stage, work.stage_aux
+    for i in range(N_STATE):
+        tmp[i] = state[i] + 0.5 * dt_s * k1[i]
+    derivatives(car, tyre, diff, tmp, commands, mode, k2, aux)
+    for i in range(N_STATE):
+        tmp[i] = state[i] + 0.5 * dt_s * k2[i]
+    derivatives(car, tyre, diff, tmp, commands, mode, k3, aux)
+    for i in range(N_STATE):
+        tmp[i] = state[i] + dt_s * k3[i]
+    derivatives(car, tyre, diff, tmp, commands, mode, k4, aux)
+    for i in range(N_STATE):
+        state[i] += dt_s / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @jit
-def _run(c, tyre, state, path, driver_arrays, driver_scalars, overall_ratios, spool,
-         table_start, table_step, table_step_w, table, engine_speed, engine_full, engine_coast,
-         is_corner, target0, accel_request, hold_time, max_path_error, path_limit, shortfall,
-         time_limit, dt, log_every, log, events, integral0, gear0):
+def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: DriverGains,
+         man: ManoeuvreModel, stepping: Stepping, start: Start, out: Recorder):
     """The compiled integration loop; returns end code, counters and headline numbers."""
-    x0, y0, h0, seg_len, curv, s0 = path
-    preview_times, preview_gains = driver_arrays
-    (heading_gain, error_limit, min_speed, steer_limit, kp, ki, sat_gain, upshift,
-     downshift, steer_ki, steer_leak_s) = driver_scalars
-    total_length = s0[s0.size - 1] + seg_len[seg_len.size - 1]
-    k1, k2, k3, k4 = (np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
-                      np.empty(N_STATE))
-    tmp = np.empty(N_STATE)
-    aux = np.empty(N_AUX)
-    scratch = np.empty(N_AUX)
+    state, dt = start.state, stepping.dt_s
+    total_length = path.s0_m[path.s0_m.size - 1] + path.length_m[path.length_m.size - 1]
+    work = Workspace(np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
+                     np.empty(N_STATE), np.empty(N_STATE), np.empty(N_AUX), np.empty(N_AUX))
+    aux, log, events = work.aux, out.log, out.events
+    memory = DriverState(start.gear, start.speed_integral_m, 0.0)
     mode = STUCK
-    gear = gear0
-    integral = integral0
-    error_integral = 0.0
-    throttle = 0.0
-    s_prev = 0.0
-    t_prev = 0.0
-    n_log = 0
-    n_events = 0
-    n_eval = 0
+    s_prev = t_prev = 0.0
+    n_log = n_events = 0
     end = RUNNING
-    finish_time = math.nan
-    peak_ay = 0.0
-    limit_ay = math.nan
-    max_error = 0.0
-    max_steps = math.ceil(time_limit / dt)
+    finish_time, peak_ay, limit_ay, max_error = math.nan, 0.0, math.nan, 0.0
     # slip state for the first throttle sample
-    derivatives(c, tyre, state, state[STEER], 0.0, overall_ratios[gear], mode, spool,
-                table_start, table_step, table_step_w, table, engine_speed, engine_full,
-                engine_coast, k1, aux)
-    n_eval += 1
+    derivatives(car, tyre, diff, state, Commands(state[STEER], 0.0, car.overall_ratios[
+        start.gear]), mode, work.k1, aux)
+    n_eval = 1
     step = 0
-    for step in range(max_steps + 1):
+    for step in range(stepping.max_steps + 1):
         t = step * dt
-        for i in range(N_STATE):
-            if not math.isfinite(state[i]):
-                end = FAIL_NAN
+        if not _finite(state):
+            end = FAIL_NAN
+            break
+        where = project(path, state[X], state[Y], s_prev)
+        s, e = where[0], where[1]
+        holding = t < man.hold_time_s
+        target = man.start_speed_mps + man.acceleration_request_mps2 * max(
+            0.0, t - man.hold_time_s)
+        end = _end_reason(man, state, s, total_length, step == stepping.max_steps)
+        if end == RUNNING and not holding:
+            if abs(e) > man.end_path_error_m:
+                end = LIMIT_PATH
+            else:
+                max_error = max(max_error, abs(e))
+                if abs(e) > man.fail_path_error_m:
+                    end = FAIL_PATH
+                elif target - math.hypot(state[VX], state[VY]) > man.speed_shortfall_mps:
+                    end = LIMIT_SPEED
+        if end == FINISHED:
+            finish_time = t_prev + dt * (total_length - s_prev) / (s - s_prev)
         if end != RUNNING:
             break
-        s, e, path_heading, _ = project(x0, y0, h0, seg_len, curv, s0, state[X], state[Y],
-                                        s_prev)
-        if is_corner and s >= total_length:
-            finish_time = t_prev + dt * (total_length - s_prev) / (s - s_prev)
-            end = FINISHED
-            break
-        if not is_corner and s >= total_length:
-            end = FAIL_PATH_END
-            break
-        if abs(math.atan2(state[VY], max(abs(state[VX]), 1e-9))) > SPIN_SIDESLIP_RAD:
-            end = FAIL_SPIN
-            break
-        if step == max_steps:
-            end = FAIL_TIME
-            break
-        holding = t < hold_time
-        if is_corner:
-            max_error = max(max_error, abs(e))
-            if abs(e) > max_path_error:
-                end = FAIL_PATH
-                break
-        elif not holding:
-            if abs(e) > path_limit:
-                end = LIMIT_PATH
-                break
-            max_error = max(max_error, abs(e))
-        target = target0 + accel_request * max(0.0, t - hold_time)
-        speed = math.hypot(state[VX], state[VY])
-        if not is_corner and not holding and target - speed > shortfall:
-            end = LIMIT_SPEED
-            break
-        # driver, sampled at the step start
-        steer_cmd = preview_steer_rad(x0, y0, h0, seg_len, curv, s0, state[X], state[Y],
-                                      state[PSI], speed, s, path_heading, preview_times,
-                                      preview_gains, heading_gain, error_limit, min_speed,
-                                      steer_limit, steer_ki, error_integral)
-        if abs(steer_cmd) < steer_limit:
-            error_integral += (e - error_integral / steer_leak_s) * dt
-        slip_over_peak = max(aux[A_KAPPA] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ], 1.0)),
-                             aux[A_KAPPA + 1] / peak_slip_ratio_scalar(tyre,
-                                                                     max(aux[A_FZ + 1], 1.0)))
-        throttle, integral = throttle_update(target - speed, integral, dt, kp, ki,
-                                             slip_over_peak, sat_gain)
-        new_gear = select_gear(gear, 0.5 * (state[W_FL] + state[W_FR]), overall_ratios,
-                               upshift, downshift)
-        if new_gear != gear and n_events < events.shape[0]:
-            events[n_events, 0], events[n_events, 1], events[n_events, 2] = t, EV_GEAR, \
-                new_gear + 1
-            n_events += 1
-        gear = new_gear
-        ratio = overall_ratios[gear]
-        # derivative at the step start, and the lock mode for this step
-        derivatives(c, tyre, state, steer_cmd, throttle, ratio, mode, spool, table_start,
-                    table_step, table_step_w, table, engine_speed, engine_full, engine_coast,
-                    k1, aux)
-        n_eval += 1
-        if not spool:
-            new_mode, w_l, w_r = next_lock_mode(mode, state[W_FL], state[W_FR],
-                                                aux[A_TROAD], aux[A_TROAD + 1], aux[A_TLOCK])
-            if new_mode != mode or w_l != state[W_FL] or w_r != state[W_FR]:
-                if (new_mode == STUCK) != (mode == STUCK) and n_events < events.shape[0]:
-                    events[n_events, 0] = t
-                    events[n_events, 1] = EV_LOCK if new_mode == STUCK else EV_UNLOCK
-                    events[n_events, 2] = new_mode
-                    n_events += 1
-                mode = new_mode
-                state[W_FL], state[W_FR] = w_l, w_r
-                derivatives(c, tyre, state, steer_cmd, throttle, ratio, mode, spool,
-                            table_start, table_step, table_step_w, table, engine_speed,
-                            engine_full, engine_coast, k1, aux)
-                n_eval += 1
+        commands, new_memory = _driver_step(path, gains, car, tyre, state, aux, where, target,
+                                            dt, memory)
+        if new_memory.gear != memory.gear:
+            n_events = _record(events, n_events, t, EV_GEAR, new_memory.gear + 1)
+        memory = new_memory
+        new_mode, evaluations = _lock_step(car, tyre, diff, state, commands, mode, work)
+        n_eval += evaluations
+        if (new_mode == STUCK) != (mode == STUCK):
+            n_events = _record(events, n_events, t, EV_LOCK if new_mode == STUCK else EV_UNLOCK,
+                               new_mode)
+        mode = new_mode
         peak_ay = max(peak_ay, abs(aux[A_AY]))
-        if not is_corner and not holding:
+        if not holding:
             limit_ay = abs(aux[A_AY]) if math.isnan(limit_ay) else max(limit_ay, abs(aux[A_AY]))
-        if step % log_every == 0 and n_log < log.shape[0]:
-            _log_row(log[n_log], tyre, t, state, aux, s, e, target, throttle, gear, mode, spool)
+        if step % stepping.log_every == 0 and n_log < log.shape[0]:
+            _log_row(log[n_log], tyre, diff, state, aux,
+                     Sample(t, s, e, target, commands.throttle, memory.gear, mode))
             n_log += 1
-        # RK4 stages with the inputs and the mode held
-        for i in range(N_STATE):
-            tmp[i] = state[i] + 0.5 * dt * k1[i]
-        derivatives(c, tyre, tmp, steer_cmd, throttle, ratio, mode, spool, table_start,
-                    table_step, table_step_w, table, engine_speed, engine_full, engine_coast,
-                    k2, scratch)
-        for i in range(N_STATE):
-            tmp[i] = state[i] + 0.5 * dt * k2[i]
-        derivatives(c, tyre, tmp, steer_cmd, throttle, ratio, mode, spool, table_start,
-                    table_step, table_step_w, table, engine_speed, engine_full, engine_coast,
-                    k3, scratch)
-        for i in range(N_STATE):
-            tmp[i] = state[i] + dt * k3[i]
-        derivatives(c, tyre, tmp, steer_cmd, throttle, ratio, mode, spool, table_start,
-                    table_step, table_step_w, table, engine_speed, engine_full, engine_coast,
-                    k4, scratch)
+        _rk4_step(car, tyre, diff, state, commands, mode, dt, work)
         n_eval += 3
-        for i in range(N_STATE):
-            state[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        s_prev = s
-        t_prev = t
+        s_prev, t_prev = s, t
     return end, step, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay, max_error
 
 
-def _bisect(f, lo: float, hi: float) -> float:
-    """Root of an increasing f on [lo, hi] by bisection to round-off (deterministic)."""
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if mid in (lo, hi):
-            break
-        if f(mid) < 0.0:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+# --------------------------------------------------------------------------------------------
+# The public function
+# --------------------------------------------------------------------------------------------
 
 
-def _straight_line_start(tyre: MagicFormula, c, speed_mps: float, overall_ratio: float,
-                         engine: tuple) -> tuple[np.ndarray, float]:
-    """State of steady straight running at ``speed_mps`` and the throttle that holds it."""
-    state = np.zeros(N_STATE)
-    state[VX] = speed_mps
-    loads = np.empty(4)
-    wheel_loads_n(c, state, loads)
-    radius = c.wheel_radius_m
-    drag = c.drag_coefficient_kgpm * speed_mps**2
-    rr = c.rolling_resistance_coefficient * loads
-    fx_rear = -rr[2:]  # free-rolling rear tyres push back by their rolling resistance
-    fx_front = 0.5 * (drag - fx_rear.sum())
-    p = tyre.coefficients
-    for i in range(4):
-        target = fx_front if i < 2 else fx_rear[i - 2]
-        kappa = _bisect(lambda k, fz=loads[i], f=target: mf_forces_scalar(
-            p, fz, k, 0.0, 0.0, speed_mps)[0] - f, -0.2, 0.2)
-        state[W_FL + i] = speed_mps * (1.0 + kappa) / radius
-    t_case = 2.0 * (fx_front * radius + rr[0] * radius)
-    engine_speed = overall_ratio * state[W_FL]
-    t_engine = t_case / (overall_ratio * c.driveline_efficiency)
-    full = engine_torque_nm(engine_speed, 1.0, *engine)
-    coast = engine_torque_nm(engine_speed, 0.0, *engine)
-    return state, (t_engine - coast) / (full - coast)
+def _start(car: VehicleConstants, tyre: MagicFormula, driver: DriverParams,
+           manoeuvre: Manoeuvre) -> Start:
+    """Steady running at the manoeuvre's start speed in the lowest gear below the upshift."""
+    speed = manoeuvre.start_speed_mps
+    try:
+        gear = starting_gear(speed / car.wheel_radius_m, car.overall_ratios, driver.upshift_rpm)
+    except ValueError as err:
+        raise ParameterError(manoeuvre.start_speed_key, speed,
+                             f"must be a speed the gearing reaches ({err})") from None
+    state, throttle = steady_straight_state(car, tyre, speed, car.overall_ratios[gear])
+    manoeuvre.start_state(car, state)
+    if not 0.0 <= throttle <= 1.0:
+        raise ParameterError(manoeuvre.start_speed_key, speed,
+                             f"needs throttle {throttle:.2f} in gear {gear + 1} to hold on a "
+                             "straight; must be a speed the engine can hold (throttle 0..1)")
+    integral = throttle / driver.speed_ki_per_m if driver.speed_ki_per_m > 0 else 0.0
+    return Start(state, gear, integral)
 
 
 def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
-             driver: DriverParams, manoeuvre: ManoeuvreParams,
+             driver: DriverParams, manoeuvre: Manoeuvre,
              solver: SolverParams) -> SimulationResult:
     """Run one manoeuvre and return its time series, events and summary."""
     wall = time.perf_counter()
-    c = vehicle.constants(tyre.unloaded_radius_m, tyre.vx_low_mps,
-                          driver.steer_time_constant_s)
-    engine = vehicle.engine_table()
-    ratios = vehicle.overall_ratios
-    path = manoeuvre.path()
-    speed = manoeuvre.start_speed_mps
-    speed_key = "manoeuvre.speed_mps" if manoeuvre.is_corner else "manoeuvre.initial_speed_mps"
-    try:
-        gear = starting_gear(speed / c.wheel_radius_m, ratios, driver.upshift_rpm)
-    except ValueError as err:
-        raise ParameterError(speed_key, speed,
-                             f"must be a speed the gearing reaches ({err})") from None
-    state, throttle = _straight_line_start(tyre, c, speed, ratios[gear], engine)
-    if not manoeuvre.is_corner:
-        # start on the circle: kinematic yaw rate and steer, steady roll; the hold settles it
-        yaw_rate = manoeuvre.direction * speed / manoeuvre.radius_m
-        state[R] = yaw_rate
-        state[STEER] = manoeuvre.direction * vehicle.wheelbase_m / manoeuvre.radius_m
-        state[AYF] = speed * yaw_rate
-        ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
-        roll_stiffness = c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad
-        state[PHI] = ms_hs * state[AYF] / (roll_stiffness - ms_hs * GRAVITY_MPS2)
-        for i in range(4):
-            half_track = 0.5 * (c.track_front_m if i < 2 else c.track_rear_m)
-            y_i = half_track if i % 2 == 0 else -half_track
-            state[W_FL + i] *= (speed - yaw_rate * y_i) / speed
-        state[W_FL] = state[W_FR] = 0.5 * (state[W_FL] + state[W_FR])
-    initial = state.copy()
-    if not 0.0 <= throttle <= 1.0:
-        raise ParameterError(speed_key, speed,
-                             f"needs throttle {throttle:.2f} in gear {gear + 1} to hold on a "
-                             "straight; must be a speed the engine can hold (throttle 0..1)")
-    table = diff.table()
-    max_steps = math.ceil(manoeuvre.time_limit_s / solver.dt_s)
-    log = np.full((max_steps // solver.log_every + 2, N_CHANNELS), np.nan)
-    events = np.zeros((1000, 3))
-    driver_scalars = (driver.heading_gain, driver.preview_error_limit_m,
-                      driver.minimum_preview_speed_mps, math.radians(driver.steer_limit_deg),
-                      driver.speed_kp_per_mps, driver.speed_ki_per_m,
-                      driver.slip_saturation_gain, driver.upshift_rpm * RADPS_PER_RPM,
-                      driver.downshift_rpm * RADPS_PER_RPM,
-                      driver.path_error_integral_gain_radpms,
-                      driver.path_error_integral_time_s)
-    integral0 = throttle / driver.speed_ki_per_m if driver.speed_ki_per_m > 0 else 0.0
+    car = vehicle.constants(tyre.unloaded_radius_m, tyre.vx_low_mps,
+                            driver.steer_time_constant_s)
+    start = _start(car, tyre, driver, manoeuvre)
+    man = manoeuvre.model()
+    max_steps = math.ceil(man.time_limit_s / solver.dt_s)
+    out = Recorder(np.full((max_steps // solver.log_every + 2, N_CHANNELS), np.nan),
+                   np.zeros((MAX_EVENTS, 3)))
     (end, steps, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay,
-     max_error) = _run(
-        c, tyre.coefficients, state,
-        (path.x0_m, path.y0_m, path.heading0_rad, path.length_m, path.curvature_1pm,
-         path.s0_m),
-        (np.array(driver.preview_times_s), np.array(driver.preview_gains_radpm)),
-        driver_scalars, ratios, table.spool, float(table.t_d_nm[0]),
-        float(table.t_d_nm[1] - table.t_d_nm[0]), float(table.omega_d_radps[1]),
-        table.t_lock_nm, *engine, manoeuvre.is_corner, speed,
-        manoeuvre.acceleration_request_mps2, *manoeuvre.end_conditions,
-        manoeuvre.time_limit_s, solver.dt_s, solver.log_every, log, events, integral0, gear)
+     max_error) = _run(car, tyre.coefficients, diff.model(), manoeuvre.path(), driver.gains(),
+                       man, Stepping(solver.dt_s, solver.log_every, max_steps), start, out)
     wall = time.perf_counter() - wall
     ok = end in (FINISHED, LIMIT_PATH, LIMIT_SPEED)
-    names = {EV_LOCK: "lock", EV_UNLOCK: "unlock", EV_GEAR: "gear"}
     summary = Summary(
         status="ok" if ok else "failed", error=REASONS[end],
-        manoeuvre_time_s=finish_time if manoeuvre.is_corner and ok else math.nan,
+        manoeuvre_time_s=finish_time if man.finishes_at_path_end and ok else math.nan,
         peak_lateral_acceleration_mps2=peak_ay,
-        lateral_acceleration_limit_mps2=math.nan if manoeuvre.is_corner else limit_ay,
-        max_path_error_m=max_error, sim_wall_time_s=wall, end_time_s=steps * solver.dt_s)
-    channels = {name: log[:n_log, k].copy() for k, name in enumerate(CHANNELS)}
-    channels["diff_locked"] = channels["diff_locked"].astype(bool)
-    channels["gear"] = channels["gear"].astype(np.int8)
+        lateral_acceleration_limit_mps2=math.nan if man.finishes_at_path_end else limit_ay,
+        max_path_error_m=max_error, end_time_s=steps * solver.dt_s, sim_wall_time_s=wall)
+    channels = {c.name: out.log[:n_log, k].astype(c.dtype) for k, c in enumerate(CHANNELS)}
     return SimulationResult(
         channels=channels,
-        events=[(float(t), names[int(code)], int(v)) for t, code, v in events[:n_events]],
-        summary=summary, steps=steps, derivative_evaluations=n_eval, initial_state=initial)
+        events=[(float(t), EVENT_NAMES[int(code)], int(v))
+                for t, code, v in out.events[:n_events]],
+        summary=summary, steps=steps, derivative_evaluations=n_eval)

@@ -351,13 +351,37 @@ def _lateral_pure(p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
     return magic_formula(alpha_y, by, cy, dy, ey) + svy, by, cy, dy, muy, shy, svy, ky
 
 
+class AligningInputs(NamedTuple):
+    """What the aligning moment takes from the force calculation at one operating point."""
+
+    fz: float
+    dfz: float  # normalised load change
+    dpi: float  # normalised pressure change
+    alpha: float  # slip angle, rad
+    alpha_s: float  # alpha* = tan(alpha) sgn(Vcx)
+    kappa: float
+    gamma_z: float
+    fx: float  # combined-slip forces: Fx, Fy' = Fy - SVyk, Fy
+    fy_prime: float
+    fy: float
+    by: float  # pure-slip lateral coefficients
+    cy: float
+    shy: float
+    svy: float
+    ky: float
+    kx: float  # longitudinal slip stiffness
+    lmuy_s: float
+    sgn_vx: float
+
+
 @jit_inline
-def _aligning_moment(p, fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy_prime, fy,
-                     by, cy, shy, svy, ky, kx, lmuy_s, sgn_vx):
+def _aligning_moment(p, q: AligningInputs):
     """Combined-slip aligning moment Mz = -t Fy' + Mzr + s Fx [P06 4.E31-4.E49, 4.E71-4.E78].
 
     MF 6.1 camber terms (QBZ6, QDZ10, QDZ11, pressure PPZ1/PPZ2) follow [P12].
     """
+    (fz, dfz, dpi, alpha, alpha_s, kappa, gamma_z, fx, fy_prime, fy, by, cy, shy, svy, ky, kx,
+     lmuy_s, sgn_vx) = q
     r0 = p.UNLOADED_RADIUS
     fz0 = p.FNOMIN * p.LFZO
     cos_a = math.cos(alpha)
@@ -429,8 +453,9 @@ def mf_forces_scalar(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: 
     fy = gyk * fy0 + svyk
     if not p.HAS_MZ:
         return fx, fy, 0.0
-    mz = _aligning_moment(p, fz_n, dfz, dpi, alpha_rad, alpha_s, kappa, gamma_z, fx,
-                          fy - svyk, fy, by, cy, shy, svy, ky, kx, lmuy_s, sgn_vx)
+    mz = _aligning_moment(p, AligningInputs(fz_n, dfz, dpi, alpha_rad, alpha_s, kappa, gamma_z,
+                                            fx, fy - svyk, fy, by, cy, shy, svy, ky, kx,
+                                            lmuy_s, sgn_vx))
     return fx, fy, mz
 
 
@@ -544,7 +569,7 @@ class MagicFormula:
     """A Magic Formula tyre: the coefficients of one .tir file, with optional scaling overrides.
 
     ``forces`` and ``peak_slip_ratio`` are thin wrappers over :func:`mf_forces` and
-    :func:`mf_peak_slip_ratio`; the vehicle's hot loop calls those with ``coefficients``.
+    :func:`peak_slip_ratio_scalar`; the vehicle's hot loop calls those with ``coefficients``.
     """
 
     coefficients: MFCoefficients
@@ -553,8 +578,10 @@ class MagicFormula:
     def __post_init__(self) -> None:
         cx = self.coefficients.PCX1 * self.coefficients.LCX
         if not cx > 1.0:
-            raise ValueError(f"{self.source or 'tyre'}: PCX1*LCX={cx:g}: must be > 1 (the Fx "
-                             "curve needs a peak for the throttle's slip saturation)")
+            raise ParameterError("tyre.scaling.LCX", self.coefficients.LCX,
+                                 f"PCX1*LCX={cx:g}: must be > 1 (the Fx curve of "
+                                 f"{self.source or 'the tyre'} needs a peak for the "
+                                 "throttle's slip saturation)")
 
     @classmethod
     def from_tir(cls, path: str | Path, **scaling: float) -> MagicFormula:

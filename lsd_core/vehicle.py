@@ -37,25 +37,14 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from lsd_core.compiled import jit, jit_inline
-from lsd_core.differential import (
-    bias_torque_nm,
-    differential_input_torque_nm,
-    lookup_locking_torque_nm,
-    wheel_accelerations_radps2,
-)
+from lsd_core.differential import DiffModel, axle_torques
 from lsd_core.params import ParameterError, check_fields
-from lsd_core.tyre import mounted_tyre_forces, slip_quantities
-
-GRAVITY_MPS2 = 9.80665
-RADPS_PER_RPM = 2.0 * math.pi / 60.0
+from lsd_core.tyre import MagicFormula, mf_forces_scalar, mounted_tyre_forces, slip_quantities
+from lsd_core.units import GRAVITY_MPS2, RADPS_PER_RPM
 
 # State vector layout
 X, Y, PSI, VX, VY, R, PHI, PHID, W_FL, W_FR, W_RL, W_RR, AXF, AYF, STEER = range(15)
 N_STATE = 15
-STATE_NAMES = ("x_m", "y_m", "heading_rad", "vx_mps", "vy_mps", "yaw_rate_radps", "roll_rad",
-               "roll_rate_radps", "wheel_speed_fl_radps", "wheel_speed_fr_radps",
-               "wheel_speed_rl_radps", "wheel_speed_rr_radps", "ax_filtered_mps2",
-               "ay_filtered_mps2", "road_wheel_angle_rad")
 
 # Auxiliary outputs of one derivative evaluation
 (A_KAPPA, A_ALPHA, A_FX, A_FY, A_FZ) = (0, 4, 8, 12, 16)  # four wheels each, FL FR RL RR
@@ -65,7 +54,8 @@ N_AUX = 32
 
 
 class VehicleConstants(NamedTuple):
-    """The vehicle in SI units as the compiled derivative function reads it."""
+    """The car in SI units as the compiled loop reads it, engine map and gearing included
+    (built by :meth:`VehicleParams.constants`, the one place)."""
 
     mass_kg: float
     sprung_mass_kg: float
@@ -97,6 +87,20 @@ class VehicleConstants(NamedTuple):
     filter_time_constant_s: float
     steer_time_constant_s: float
     vx_low_mps: float
+    # Engine map (speeds, full-load and coast torques) and the engine-to-wheel ratio of each
+    # gear (first gear first): tuples, values the compiled code reads without reference counts
+    engine_speed_radps: tuple[float, ...]
+    engine_full_load_nm: tuple[float, ...]
+    engine_coast_nm: tuple[float, ...]
+    overall_ratios: tuple[float, ...]
+
+
+class Commands(NamedTuple):
+    """The driver's commands, held over an integration step."""
+
+    steer_rad: float  # road wheel angle commanded (reached through the steering lag)
+    throttle: float  # 0..1
+    overall_ratio: float  # engine-to-wheel ratio of the engaged gear
 
 
 @dataclass(frozen=True)
@@ -207,11 +211,6 @@ class VehicleParams:
         object.__setattr__(self, name, values)
         return values
 
-    @property
-    def overall_ratios(self) -> np.ndarray:
-        """Engine-to-wheel ratio of each gear (gear ratio times final drive)."""
-        return np.array(self.gear_ratios) * self.final_drive_ratio
-
     def constants(self, wheel_radius_m: float, vx_low_mps: float,
                   steer_time_constant_s: float) -> VehicleConstants:
         """The SI constants of the compiled model, derived from these parameters."""
@@ -248,35 +247,67 @@ class VehicleParams:
             engine_inertia_kgm2=self.engine_inertia_kgm2,
             driveline_efficiency=self.driveline_efficiency,
             filter_time_constant_s=self.load_transfer_time_constant_s,
-            steer_time_constant_s=steer_time_constant_s, vx_low_mps=vx_low_mps)
+            steer_time_constant_s=steer_time_constant_s, vx_low_mps=vx_low_mps,
+            engine_speed_radps=tuple(float(v) for v in np.array(self.engine_speed_rpm)
+                                     * RADPS_PER_RPM),
+            engine_full_load_nm=self.engine_full_load_torque_nm,
+            engine_coast_nm=self.engine_coast_torque_nm,
+            overall_ratios=tuple(float(v) for v in np.array(self.gear_ratios)
+                                 * self.final_drive_ratio))
 
-    def engine_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(engine speed rad/s, full-load torque N m, coast torque N m) arrays."""
-        return (np.array(self.engine_speed_rpm) * RADPS_PER_RPM,
-                np.array(self.engine_full_load_torque_nm),
-                np.array(self.engine_coast_torque_nm))
 
 
 @jit_inline
-def engine_torque_nm(engine_speed_radps: float, throttle: float, speed_table: np.ndarray,
-                     full_load_nm: np.ndarray, coast_nm: np.ndarray) -> float:
+def engine_torque_nm(c: VehicleConstants, engine_speed_radps: float, throttle: float) -> float:
     """Engine torque: throttle-weighted blend of the full-load and coast (motoring) curves.
 
     Linear in the table; below its first speed the first values hold; above its last speed the
     rev limiter cuts the fuel, so the engine gives its coast torque whatever the throttle.
     """
-    n = speed_table.size
+    speeds, full_nm, coast_nm = c.engine_speed_radps, c.engine_full_load_nm, c.engine_coast_nm
+    n = len(speeds)
     w = engine_speed_radps
-    if w <= speed_table[0]:
-        full, coast = full_load_nm[0], coast_nm[0]
-    elif w >= speed_table[n - 1]:
+    if w <= speeds[0]:
+        full, coast = full_nm[0], coast_nm[0]
+    elif w >= speeds[n - 1]:
         full = coast = coast_nm[n - 1]
     else:
-        i = np.searchsorted(speed_table, w) - 1
-        f = (w - speed_table[i]) / (speed_table[i + 1] - speed_table[i])
-        full = full_load_nm[i] + f * (full_load_nm[i + 1] - full_load_nm[i])
+        i = 0  # the table is short: a linear search (no temporary, as searchsorted makes)
+        while speeds[i + 1] < w:
+            i += 1
+        f = (w - speeds[i]) / (speeds[i + 1] - speeds[i])
+        full = full_nm[i] + f * (full_nm[i + 1] - full_nm[i])
         coast = coast_nm[i] + f * (coast_nm[i + 1] - coast_nm[i])
     return throttle * full + (1.0 - throttle) * coast
+
+
+@jit_inline
+def case_torque_nm(c: VehicleConstants, overall_ratio: float, engine_torque: float) -> float:
+    """Torque at the differential case: engine torque times the gearing, less the driveline
+    losses (efficiency eta in drive; in coast the wheels drive the engine, so 1/eta)."""
+    eff = c.driveline_efficiency if engine_torque >= 0.0 else 1.0 / c.driveline_efficiency
+    return overall_ratio * engine_torque * eff
+
+
+@jit_inline
+def aero_drag_n(c: VehicleConstants, vx_mps: float) -> float:
+    """Aerodynamic drag F = 0.5 rho Cd A v|v| (N, opposing the motion)."""
+    return c.drag_coefficient_kgpm * vx_mps * abs(vx_mps)
+
+
+@jit_inline
+def rolling_resistance_force_n(c: VehicleConstants, fz_n: float) -> float:
+    """Rolling resistance force C_rr Fz of a tyre (N; Gillespie Ch. 4), zero off the ground."""
+    return c.rolling_resistance_coefficient * max(fz_n, 0.0)
+
+
+@jit_inline
+def wheel_position_m(c: VehicleConstants, wheel: int) -> tuple[float, float]:
+    """(x, y) of a wheel centre from the CG in vehicle axes (wheels FL, FR, RL, RR)."""
+    front = wheel < 2
+    half_track = 0.5 * (c.track_front_m if front else c.track_rear_m)
+    return (c.cg_to_front_m if front else -c.cg_to_rear_m,
+            half_track if wheel % 2 == 0 else -half_track)
 
 
 @jit_inline
@@ -294,8 +325,7 @@ def wheel_loads_n(c: VehicleConstants, state: np.ndarray, out: np.ndarray) -> No
     """Vertical loads of the four wheels (N, FL FR RL RR) into ``out`` (see module docstring)."""
     vx = state[VX]
     front, rear = static_loads_n(c, vx)
-    drag = c.drag_coefficient_kgpm * vx * abs(vx)
-    transfer_long = (c.mass_kg * state[AXF] + drag) * c.cg_height_m / c.wheelbase_m
+    transfer_long = (c.mass_kg * state[AXF] + aero_drag_n(c, vx)) * c.cg_height_m / c.wheelbase_m
     front -= transfer_long
     rear += transfer_long
     ay = state[AYF]
@@ -314,30 +344,20 @@ def wheel_loads_n(c: VehicleConstants, state: np.ndarray, out: np.ndarray) -> No
     out[3] = 0.5 * rear + d_rear
 
 
-@jit
-def derivatives(c: VehicleConstants, tyre, state: np.ndarray, steer_cmd_rad: float,
-                throttle: float, overall_ratio: float, lock_mode: int, spool: bool,
-                table_start_nm: float, table_step_nm: float, table_step_radps: float,
-                table: np.ndarray, speed_table: np.ndarray, full_load_nm: np.ndarray,
-                coast_nm: np.ndarray, dstate: np.ndarray, aux: np.ndarray) -> None:
-    """State derivative of the 8-DOF car (and its aux outputs) for held driver inputs.
-
-    ``lock_mode`` is the differential's stick/slip mode, held over the step; ``spool`` marks
-    the locked differential. Writes ``dstate`` (length N_STATE) and ``aux`` (length N_AUX).
-    """
-    vx, vy, r, phi, phid = state[VX], state[VY], state[R], state[PHI], state[PHID]
+@jit_inline
+def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray,
+                aux: np.ndarray) -> tuple[float, float, float]:
+    """Loads, slips and forces of the four tyres into ``aux`` and the road torque on each
+    wheel; returns the body forces and yaw moment (sum Fx, sum Fy, sum Mz about the CG)."""
+    vx, vy, r = state[VX], state[VY], state[R]
     delta = state[STEER]
-    a, b = c.cg_to_front_m, c.cg_to_rear_m
     wheel_loads_n(c, state, aux[A_FZ:A_FZ + 4])
     sum_fx = 0.0
     sum_fy = 0.0
     sum_mz = 0.0
     for i in range(4):
-        front = i < 2
-        xi = a if front else -b
-        half_track = 0.5 * (c.track_front_m if front else c.track_rear_m)
-        yi = half_track if i % 2 == 0 else -half_track
-        di = delta if front else 0.0
+        xi, yi = wheel_position_m(c, i)
+        di = delta if i < 2 else 0.0
         cos_d, sin_d = math.cos(di), math.sin(di)
         vwx, vwy = vx - r * yi, vy + r * xi
         vcx = vwx * cos_d + vwy * sin_d
@@ -352,33 +372,21 @@ def derivatives(c: VehicleConstants, tyre, state: np.ndarray, steer_cmd_rad: flo
         sum_fx += fxb
         sum_fy += fyb
         sum_mz += xi * fyb - yi * fxb + mz
-        t_rr = c.rolling_resistance_coefficient * max(fz, 0.0) * c.wheel_radius_m * math.tanh(
-            state[W_FL + i])
+        t_rr = rolling_resistance_force_n(c, fz) * c.wheel_radius_m * math.tanh(state[W_FL + i])
         aux[A_TROAD + i] = -fx * c.wheel_radius_m - t_rr
-    # wheels and driveline
-    road_fl, road_fr = aux[A_TROAD], aux[A_TROAD + 1]
-    engine_speed = overall_ratio * 0.5 * (state[W_FL] + state[W_FR])
-    t_engine = engine_torque_nm(engine_speed, throttle, speed_table, full_load_nm, coast_nm)
-    eff = c.driveline_efficiency if t_engine >= 0.0 else 1.0 / c.driveline_efficiency
-    t_case = overall_ratio * t_engine * eff
-    j_input = c.engine_inertia_kgm2 * overall_ratio * overall_ratio
-    t_d, mean_acc = differential_input_torque_nm(t_case, road_fl, road_fr,
-                                                 c.wheel_inertia_kgm2, j_input)
-    if spool:
-        t_lock = math.inf
-    else:
-        t_lock = lookup_locking_torque_nm(table_start_nm, table_step_nm, table_step_radps,
-                                          table, t_d, state[W_FL] - state[W_FR])
-    t_bias = bias_torque_nm(road_fl, road_fr, t_lock, lock_mode)
-    acc_fl, acc_fr = wheel_accelerations_radps2(t_d, mean_acc, road_fl, road_fr, t_bias,
-                                                c.wheel_inertia_kgm2, lock_mode)
-    dstate[W_FL] = acc_fl
-    dstate[W_FR] = acc_fr
-    dstate[W_RL] = aux[A_TROAD + 2] / c.wheel_inertia_kgm2
-    dstate[W_RR] = aux[A_TROAD + 3] / c.wheel_inertia_kgm2
-    # body
-    drag = c.drag_coefficient_kgpm * vx * abs(vx)
-    ax_cg = (sum_fx - drag) / c.mass_kg
+    return sum_fx, sum_fy, sum_mz
+
+
+@jit_inline
+def body_derivatives(c: VehicleConstants, state: np.ndarray, sum_fx: float, sum_fy: float,
+                     sum_mz: float, dstate: np.ndarray) -> tuple[float, float]:
+    """Body, roll, filter and steering-lag rows of ``dstate``; returns (a_x, a_y) at the CG.
+
+    Longitudinal, lateral-roll (sprung mass about the roll axis, solved together) and yaw
+    equations of the module docstring.
+    """
+    vx, vy, r, phi, phid = state[VX], state[VY], state[R], state[PHI], state[PHID]
+    ax_cg = (sum_fx - aero_drag_n(c, vx)) / c.mass_kg
     ms, hs = c.sprung_mass_kg, c.sprung_height_above_axis_m
     roll_stiffness = c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad
     roll_damping = c.roll_damping_front_nmsprad + c.roll_damping_rear_nmsprad
@@ -398,8 +406,108 @@ def derivatives(c: VehicleConstants, tyre, state: np.ndarray, steer_cmd_rad: flo
     ay_cg = sum_fy / c.mass_kg
     dstate[AXF] = (ax_cg - state[AXF]) / c.filter_time_constant_s
     dstate[AYF] = (ay_cg - state[AYF]) / c.filter_time_constant_s
-    dstate[STEER] = (steer_cmd_rad - delta) / c.steer_time_constant_s
+    return ax_cg, ay_cg
+
+
+@jit
+def derivatives(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
+                commands: Commands, lock_mode: int, dstate: np.ndarray,
+                aux: np.ndarray) -> None:
+    """State derivative of the 8-DOF car (and its aux outputs) for held driver commands.
+
+    ``lock_mode`` is the differential's stick/slip mode, held over the step. Writes ``dstate``
+    (length N_STATE) and ``aux`` (length N_AUX).
+    """
+    sum_fx, sum_fy, sum_mz = tyre_forces(c, tyre, state, aux)
+    # wheels and driveline: the front pair through the differential, the rear wheels free
+    road_fl, road_fr = aux[A_TROAD], aux[A_TROAD + 1]
+    ratio = commands.overall_ratio
+    engine_speed = ratio * 0.5 * (state[W_FL] + state[W_FR])
+    t_case = case_torque_nm(c, ratio, engine_torque_nm(c, engine_speed, commands.throttle))
+    t_d, t_lock, t_bias, acc_fl, acc_fr = axle_torques(
+        diff, t_case, road_fl, road_fr, state[W_FL] - state[W_FR], c.wheel_inertia_kgm2,
+        c.engine_inertia_kgm2 * ratio * ratio, lock_mode)
+    dstate[W_FL] = acc_fl
+    dstate[W_FR] = acc_fr
+    dstate[W_RL] = aux[A_TROAD + 2] / c.wheel_inertia_kgm2
+    dstate[W_RR] = aux[A_TROAD + 3] / c.wheel_inertia_kgm2
+    ax_cg, ay_cg = body_derivatives(c, state, sum_fx, sum_fy, sum_mz, dstate)
+    dstate[STEER] = (commands.steer_rad - state[STEER]) / c.steer_time_constant_s
     aux[A_TD], aux[A_TLOCK], aux[A_TBIAS] = t_d, t_lock, t_bias
     aux[A_MDIFF] = 0.5 * c.track_front_m * (aux[A_FX + 1] - aux[A_FX])
     aux[A_MTOTAL] = sum_mz
     aux[A_AX], aux[A_AY], aux[A_ENGINE] = ax_cg, ay_cg, engine_speed
+
+
+# --------------------------------------------------------------------------------------------
+# Steady states of the same model (the start of a manoeuvre)
+# --------------------------------------------------------------------------------------------
+
+
+def _bisect(f, lo: float, hi: float) -> float:
+    """Root of an increasing f on [lo, hi] by bisection to round-off (deterministic)."""
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if f(mid) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def steady_straight_state(c: VehicleConstants, tyre: MagicFormula, speed_mps: float,
+                          overall_ratio: float) -> tuple[np.ndarray, float]:
+    """State of steady straight running at ``speed_mps`` and the throttle that holds it.
+
+    Force balance of :func:`derivatives` with zero accelerations: the driven front tyres
+    together give the drag plus the free-rolling rear tyres' rolling resistance; each wheel
+    spins at the slip ratio that gives its force (Magic Formula inverted by bisection); the
+    engine gives the case torque that balances the front wheels' road torques.
+    """
+    state = np.zeros(N_STATE)
+    state[VX] = speed_mps
+    loads = np.empty(4)
+    wheel_loads_n(c, state, loads)
+    radius = c.wheel_radius_m
+    rr = np.array([rolling_resistance_force_n(c, fz) for fz in loads])
+    fx_rear = -rr[2:]  # free-rolling rear tyres push back by their rolling resistance
+    # aero_drag_n's law (v|v| = v^2 for v > 0), its product rounded as the stored studies were
+    drag = c.drag_coefficient_kgpm * speed_mps**2
+    fx_front = 0.5 * (drag - fx_rear.sum())
+    p = tyre.coefficients
+    for i in range(4):
+        target = fx_front if i < 2 else fx_rear[i - 2]
+        kappa = _bisect(lambda k, fz=loads[i], f=target: mf_forces_scalar(
+            p, fz, k, 0.0, 0.0, speed_mps)[0] - f, -0.2, 0.2)
+        state[W_FL + i] = speed_mps * (1.0 + kappa) / radius
+    t_case = 2.0 * (fx_front * radius + rr[0] * radius)
+    engine_speed = overall_ratio * state[W_FL]
+    t_engine = t_case / (overall_ratio * c.driveline_efficiency)  # inverse of case_torque_nm
+    full = engine_torque_nm(c, engine_speed, 1.0)
+    coast = engine_torque_nm(c, engine_speed, 0.0)
+    return state, (t_engine - coast) / (full - coast)
+
+
+def steady_turn_state(c: VehicleConstants, state: np.ndarray, radius_m: float,
+                      direction: int) -> None:
+    """Turn a steady straight ``state`` into steady running on a circle, in place.
+
+    Kinematic yaw rate v/R and steer L/R (the hold before a test settles the rest), the
+    steady lateral acceleration and roll angle of :func:`body_derivatives`
+    (phi = m_s h_s a_y / (K_phi - m_s h_s g)), and each wheel's speed from its centre's
+    velocity (v - r y_i); the driven pair, held together, turns at its mean.
+    """
+    speed = state[VX]
+    yaw_rate = direction * speed / radius_m
+    state[R] = yaw_rate
+    state[STEER] = direction * c.wheelbase_m / radius_m
+    state[AYF] = speed * yaw_rate
+    ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
+    roll_stiffness = c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad
+    state[PHI] = ms_hs * state[AYF] / (roll_stiffness - ms_hs * GRAVITY_MPS2)
+    for i in range(4):
+        _, y_i = wheel_position_m(c, i)
+        state[W_FL + i] *= (speed - yaw_rate * y_i) / speed
+    state[W_FL] = state[W_FR] = 0.5 * (state[W_FL] + state[W_FR])

@@ -12,8 +12,7 @@ from pathlib import Path
 import pyarrow as pa
 
 from pipeline import storage
-
-SUMMARY = "summary.parquet"
+from pipeline.storage import SUMMARY
 
 
 def job_dirs(sweep_dir: Path) -> list[Path]:

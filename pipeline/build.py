@@ -15,8 +15,10 @@ from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf
 
 from lsd_core import Differential, MagicFormula, ParameterError
+from lsd_core.differentials import DIFFERENTIALS
 from lsd_core.driver import DriverParams
-from lsd_core.manoeuvre import ManoeuvreParams
+from lsd_core.manoeuvre import Manoeuvre
+from lsd_core.manoeuvres import MANOEUVRES
 from lsd_core.simulate import SimulationResult, SolverParams, simulate
 from lsd_core.vehicle import VehicleParams
 from pipeline import schema
@@ -34,7 +36,7 @@ class RunInputs:
     tyre: MagicFormula
     diff: Differential
     driver: DriverParams
-    manoeuvre: ManoeuvreParams
+    manoeuvre: Manoeuvre
     solver: SolverParams
 
     def simulate(self) -> SimulationResult:
@@ -61,21 +63,62 @@ def tyre_from_config(tyre_cfg: DictConfig | dict[str, Any]) -> MagicFormula:
     return MagicFormula.from_tir(tir_path(cfg), **cfg.get("scaling", {}))
 
 
+def _field_names(cls: type) -> list[str]:
+    return [f.name for f in fields(cls)]
+
+
+def _take(cls: type, values: dict[str, Any], prefix: str, needed_by: str = "") -> Any:
+    """``cls(**picked)`` of the keys of ``values`` that are ``cls``'s fields (removed from
+    ``values``); a missing one is a :class:`ParameterError`."""
+    picked = {k: values.pop(k) for k in _field_names(cls) if k in values}
+    for f in fields(cls):
+        if f.name not in picked and f.default is MISSING:
+            raise ParameterError(f"{prefix}.{f.name}", None, f"required{needed_by}")
+    return cls(**picked)
+
+
+def _refuse_leftovers(values: dict[str, Any], prefix: str, known: set[str], kind: str) -> None:
+    for key in sorted(values):
+        rule = f"not a parameter of {prefix} kind {kind!r}" if key in known else "unknown key"
+        raise ParameterError(f"{prefix}.{key}", values[key], rule)
+
+
+def _kind(values: dict[str, Any], prefix: str, registry: dict[str, type]) -> type:
+    kind = values.pop("kind", None)
+    if kind not in registry:
+        raise ParameterError(f"{prefix}.kind", kind, "must be one of " + ", ".join(registry))
+    return registry[kind]
+
+
 def differential_from_config(diff_cfg: DictConfig | dict[str, Any]) -> Differential:
-    """A :class:`Differential` from a ``diff`` node."""
-    return Differential.from_config(plain(diff_cfg), prefix="diff")
+    """The registered :class:`Differential` of a flat ``diff`` node (``kind`` plus the fields of
+    the model's parameter groups, e.g. ``conf/diff/vcp.yaml``)."""
+    values = plain(diff_cfg)
+    cls = _kind(values, "diff", DIFFERENTIALS)
+    parts = {name: _take(params, values, "diff", f" for diff kind {cls.kind!r}")
+             for name, params in cls.parts.items()}
+    known = {n for model in DIFFERENTIALS.values() for params in model.parts.values()
+             for n in _field_names(params)}
+    _refuse_leftovers(values, "diff", known, cls.kind)
+    return cls(**parts)
+
+
+def manoeuvre_from_config(node: DictConfig | dict[str, Any]) -> Manoeuvre:
+    """The registered :class:`Manoeuvre` of a ``manoeuvre`` node (``kind`` plus its fields)."""
+    values = plain(node)
+    cls = _kind(values, "manoeuvre", MANOEUVRES)
+    own = {k: values.pop(k) for k in _field_names(cls) if k in values}
+    known = {n for model in MANOEUVRES.values() for n in _field_names(model)}
+    _refuse_leftovers(values, "manoeuvre", known, cls.kind)
+    return _take(cls, own, "manoeuvre", f" for manoeuvre kind {cls.kind!r}")
 
 
 def params_from_config(cls: type, node: DictConfig | dict[str, Any], prefix: str) -> Any:
     """``cls(**node)``, with an unknown or missing key reported as a :class:`ParameterError`."""
     values = plain(node)
-    names = {f.name for f in fields(cls)}
-    for key in sorted(set(values) - names):
-        raise ParameterError(f"{prefix}.{key}", values[key], "unknown key")
-    for f in fields(cls):
-        if f.name not in values and f.default is MISSING:
-            raise ParameterError(f"{prefix}.{f.name}", None, "required")
-    return cls(**values)
+    params = _take(cls, values, prefix)
+    _refuse_leftovers(values, prefix, set(), "")
+    return params
 
 
 def build_inputs(cfg: DictConfig) -> RunInputs:
@@ -85,7 +128,7 @@ def build_inputs(cfg: DictConfig) -> RunInputs:
         tyre=tyre_from_config(cfg.tyre),
         diff=differential_from_config(cfg.diff),
         driver=params_from_config(DriverParams, cfg.driver, "driver"),
-        manoeuvre=params_from_config(ManoeuvreParams, cfg.manoeuvre, "manoeuvre"),
+        manoeuvre=manoeuvre_from_config(cfg.manoeuvre),
         solver=params_from_config(SolverParams, cfg.solver, "solver"),
     )
 

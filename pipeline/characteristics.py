@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 
-from lsd_core.differential import KINDS, Differential
+from lsd_core.differential import Differential
+from lsd_core.differentials import KINDS
 from pipeline import storage
 from pipeline.build import compose_config, differential_from_config, plain
 
@@ -46,15 +47,16 @@ def characteristics_tables(diffs: dict[str, Differential]) -> dict[str, pa.Table
             locking.append(pa.table({"diff": [kind] * t_d.size, "t_d_nm": t_d.ravel(),
                                      "omega_d_radps": omega.ravel(),
                                      "t_lock_nm": table.t_lock_nm.ravel()}))
-        if diff.plate is not None:
+        plate, viscous = getattr(diff, "plate", None), getattr(diff, "viscous", None)
+        if plate is not None:  # a model with a plate pack
             omega = table.omega_d_radps
-            mu = diff.plate.friction_coefficient(omega)
-            t_dd, t_dc = diff.plate.critical_torques_nm(0.0)
+            mu = plate.friction_coefficient(omega)
+            t_dd, t_dc = plate.critical_torques_nm(0.0)
             friction.append(pa.table({"diff": [kind] * omega.size, "omega_d_radps": omega,
                                       "mu_p": mu, "t_dd_nm": np.full(omega.size, t_dd),
                                       "t_dc_nm": np.full(omega.size, t_dc)}))
-        if diff.viscous is not None:
-            nu = diff.viscous.viscosity_m2ps(SHEAR_RATES_1PS)
+        if viscous is not None:  # a model with a viscous coupling
+            nu = viscous.viscosity_m2ps(SHEAR_RATES_1PS)
             viscosity.append(pa.table({"diff": [kind] * nu.size,
                                        "shear_rate_1ps": SHEAR_RATES_1PS,
                                        "viscosity_m2ps": nu}))

@@ -16,6 +16,7 @@ import socket
 import subprocess
 import sys
 import time
+from dataclasses import fields
 from datetime import UTC, datetime
 from functools import lru_cache
 from importlib import metadata
@@ -24,24 +25,29 @@ from typing import Any
 
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import HydraException
 from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from hydra.utils import to_absolute_path
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from lsd_core import ParameterError, TirFileError
+from lsd_core.simulate import Summary
 from pipeline import aggregate, storage
 from pipeline.build import PHYSICS_GROUPS, build_inputs
 from pipeline.identity import code_digest, physics_config, run_id
+from pipeline.storage import SUMMARY
 
 log = logging.getLogger("lsd_study")
-SUMMARY = "summary.parquet"
 JOBS_TOTAL = ".jobs_total"
 ROOT = Path(__file__).resolve().parent.parent
-#: Failed jobs of the last multirun in this process, filled by :class:`SweepSummary`.
-FAILED_JOBS: list[str] = []
-#: Errors that are the user's to fix (bad input, an unwritable or full store): one line.
-INPUT_ERRORS = (ParameterError, TirFileError, ValueError, TypeError, storage.StoreError)
+#: Errors that are the user's to fix (bad input, a .tir file, an unwritable or full store, a
+#: config Hydra or OmegaConf refuses): one line. Anything else is a bug and keeps its trace.
+INPUT_ERRORS = (ParameterError, TirFileError, storage.StoreError, HydraException,
+                OmegaConfBaseException)
+#: The numbers of a run's summary in a job row (the result schema of lsd_core.simulate).
+RESULT_COLUMNS = tuple(f.name for f in fields(Summary) if f.name not in ("status", "error"))
 
 
 @lru_cache(maxsize=1)
@@ -94,10 +100,8 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
     row: dict[str, Any] = {
         "job": hydra_cfg.job.num if multirun else 0, "run_id": "", "status": "failed",
         "error": "", "diff": cfg.diff.get("kind"), "manoeuvre": cfg.manoeuvre.get("kind"),
-        "speed_mps": _target_speed(cfg), "manoeuvre_time_s": math.nan,
-        "peak_lateral_acceleration_mps2": math.nan,
-        "lateral_acceleration_limit_mps2": math.nan, "max_path_error_m": math.nan,
-        "sim_wall_time_s": math.nan, "timeseries": "", "cache_hit": False,
+        "speed_mps": _target_speed(cfg), **dict.fromkeys(RESULT_COLUMNS, math.nan),
+        "timeseries": "", "cache_hit": False,
         **{k: v for k, v in overrides.items() if k not in ("diff", "manoeuvre")},
     }
     try:
@@ -124,7 +128,7 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
 
 
 def _target_speed(cfg: DictConfig) -> float:
-    speed = cfg.manoeuvre.get("speed_mps") if cfg.manoeuvre.get("kind") == "corner" else None
+    speed = cfg.manoeuvre.get("speed_mps")  # a held-speed manoeuvre's target speed
     return math.nan if speed is None else float(speed)
 
 
@@ -147,11 +151,7 @@ def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[
         storage.link_or_copy(run_dir / name, out_dir / name)
     return {
         "run_id": rid, "status": stored["status"], "error": stored["error"],
-        "manoeuvre_time_s": stored["manoeuvre_time_s"],
-        "peak_lateral_acceleration_mps2": stored["peak_lateral_acceleration_mps2"],
-        "lateral_acceleration_limit_mps2": stored["lateral_acceleration_limit_mps2"],
-        "max_path_error_m": stored["max_path_error_m"],
-        "sim_wall_time_s": stored["sim_wall_time_s"],
+        **{name: stored[name] for name in RESULT_COLUMNS},
         "timeseries": (out_dir / storage.TIMESERIES).relative_to(sweep_dir).as_posix(),
         "cache_hit": cache_hit,
     }
@@ -188,29 +188,28 @@ def count_jobs(config: DictConfig) -> int:
     return math.prod(lengths) if lengths else 1
 
 
+def failed_jobs(rows: list[dict[str, Any]]) -> list[str]:
+    """One line per job of a sweep summary that did not end ``ok``."""
+    return [f"job {r['job'] + 1} (run_id={r['run_id'] or '-'}): {r['error']}"
+            for r in rows if r["status"] != "ok"]
+
+
 class SweepSummary(Callback):
-    """Counts the jobs at the start of a multirun; writes the sweep summary at its end."""
+    """Counts the jobs at the start of a multirun; at its end writes the sweep summary and,
+    if any job failed, lists them on stderr and ends the process with exit status 1."""
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         sweep_dir.mkdir(parents=True, exist_ok=True)
         storage.write_atomic(sweep_dir / JOBS_TOTAL,
                              lambda tmp: Path(tmp).write_text(f"{count_jobs(config)}\n"))
-        FAILED_JOBS.clear()
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         table = aggregate.write_sweep_summary(sweep_dir)
-        failed = [r for r in table.to_pylist() if r["status"] != "ok"]
-        FAILED_JOBS[:] = [f"job {r['job'] + 1} (run_id={r['run_id'] or '-'}): {r['error']}"
-                          for r in failed]
+        failed = failed_jobs(table.to_pylist())
         log.info("sweep summary: %s (%d jobs, %d failed)", sweep_dir / SUMMARY,
                  table.num_rows, len(failed))
-
-
-def exit_status() -> int:
-    """Exit status after ``run.py``: 1 (with the list on stderr) if any job failed."""
-    if FAILED_JOBS:
-        print(f"{len(FAILED_JOBS)} job(s) failed:", *FAILED_JOBS, sep="\n  ", file=sys.stderr)
-        return 1
-    return 0
+        if failed:
+            print(f"{len(failed)} job(s) failed:", *failed, sep="\n  ", file=sys.stderr)
+            sys.exit(1)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import html
-import json
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -25,11 +24,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from lsd_core.differential import KINDS, RPM_PER_RADPS
+from lsd_core.differentials import KINDS
+from lsd_core.units import RPM_PER_RADPS
 from pipeline import characteristics, storage
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
-SPEEDS_MPS = (15.0, 27.5, 28.0)
 T_D_PLOT_NM = 1500.0  # input torque range of the characteristic plots (~ first-gear maximum)
 #: One colour per differential, used by every figure.
 DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc": "#2ca02c",
@@ -71,9 +70,9 @@ def load_study(dirs: list[Path]) -> Study:
         if (directory / characteristics.LOCKING).is_file():
             chars.update(_load_characteristics(directory, gaps))
             continue
-        summary = directory / "summary.parquet"
+        summary = directory / storage.SUMMARY
         if not summary.is_file():
-            gaps.append(f"{directory}: no summary.parquet (not a sweep or characteristics "
+            gaps.append(f"{directory}: no {storage.SUMMARY} (not a sweep or characteristics "
                         "directory)")
             continue
         frame = storage.read_table(summary).to_pandas()
@@ -105,11 +104,11 @@ def load_study(dirs: list[Path]) -> Study:
 
 def _load_characteristics(directory: Path, gaps: list[str]) -> dict[str, pd.DataFrame]:
     try:
-        checksums = json.loads((directory / storage.PROVENANCE).read_text())["sha256"]
+        checksums = storage.read_provenance(directory)["sha256"]
         return {name: storage.read_table(directory / name, checksums[name]).to_pandas()
                 for name in (characteristics.LOCKING, characteristics.FRICTION,
                              characteristics.VISCOSITY)}
-    except (OSError, KeyError, ValueError, storage.StoreError) as err:
+    except (KeyError, storage.StoreError) as err:
         gaps.append(f"characteristics in {directory}: {err}")
         return {}
 
@@ -490,8 +489,7 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path) -> Path
     for _, r in study.runs.iterrows():
         commit, started = "-", "-"
         if r.get("timeseries_path"):
-            prov = json.loads((Path(r["timeseries_path"]).parent / storage.PROVENANCE)
-                              .read_text())
+            prov = storage.read_provenance(Path(r["timeseries_path"]).parent)
             commit = prov.get("git_commit", "-")[:12] + (" (dirty)" if prov.get("git_dirty")
                                                           else "")
             started = prov.get("started_utc", "-")

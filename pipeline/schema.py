@@ -5,9 +5,10 @@ first by ``conf/config.yaml``), so a misspelt key or a wrong type fails at compo
 Hydra's own message. Range checks stay in lsd_core, where the parameters enter.
 
 - ``vehicle``, ``driver``, ``solver``: every field required (the YAML documents every value).
-- ``diff``: ``kind`` plus every plate and viscous-coupling field, optional: an option sets the
-  fields of its kind (``vcp`` both), and lsd_core rejects a field that its kind does not use.
-- ``manoeuvre``: every field optional; an option sets those of its kind.
+- ``diff``: ``kind`` plus every field of every registered model's parameter groups, optional:
+  an option sets the fields of its kind (``vcp`` both plate and viscous coupling), and
+  ``pipeline.build`` rejects a field that its kind does not use.
+- ``manoeuvre``: ``kind`` plus every registered manoeuvre's fields, optional, likewise.
 - ``tyre``: the .tir file and its scaling-factor overrides.
 """
 
@@ -20,9 +21,9 @@ from typing import Any
 
 from hydra.core.config_store import ConfigStore
 
-from lsd_core.differential import PlateParams, ViscousParams
+from lsd_core.differentials import DIFFERENTIALS
 from lsd_core.driver import DriverParams
-from lsd_core.manoeuvre import ManoeuvreParams
+from lsd_core.manoeuvres import MANOEUVRES
 from lsd_core.simulate import SolverParams
 from lsd_core.vehicle import VehicleParams
 
@@ -37,10 +38,12 @@ def _schema(name: str, sources: tuple[type, ...], optional: bool,
             extra: tuple[tuple[str, Any, Any], ...] = ()) -> type:
     """A dataclass with the fields of ``sources`` (required, or Optional = None)."""
     specs: list[tuple[str, Any, Any]] = list(extra)
-    for source in sources:
+    for source in dict.fromkeys(sources):  # each parameter group once
         hints = typing.get_type_hints(source)
         for f in dataclasses.fields(source):
             kind = hints[f.name]
+            if any(f.name == spec[0] for spec in specs):
+                continue  # a field two manoeuvres share
             if optional:
                 specs.append((f.name, typing.Optional[kind], field(default=None)))  # noqa: UP045
             else:
@@ -52,9 +55,11 @@ SCHEMAS: dict[str, type] = {
     "vehicle": _schema("VehicleSchema", (VehicleParams,), optional=False),
     "driver": _schema("DriverSchema", (DriverParams,), optional=False),
     "solver": _schema("SolverSchema", (SolverParams,), optional=False),
-    "diff": _schema("DiffSchema", (PlateParams, ViscousParams), optional=True,
+    "diff": _schema("DiffSchema", tuple(params for model in DIFFERENTIALS.values()
+                                        for params in model.parts.values()), optional=True,
                     extra=(("kind", str, field(default=MISSING)),)),
-    "manoeuvre": _schema("ManoeuvreSchema", (ManoeuvreParams,), optional=True),
+    "manoeuvre": _schema("ManoeuvreSchema", tuple(MANOEUVRES.values()), optional=True,
+                         extra=(("kind", str, field(default=MISSING)),)),
     "tyre": TyreSchema,
 }
 

@@ -21,16 +21,23 @@ import os
 import shutil
 import tempfile
 from collections.abc import Mapping
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from lsd_core.simulate import SimulationResult
+from lsd_core.channels import CHANNELS, UNITS
+from lsd_core.simulate import SimulationResult, Summary
 
+#: The file names of a stored run, of a job or sweep summary, of a job's provenance.
 TIMESERIES, RESULT, PROVENANCE = "timeseries.parquet", "result.parquet", "provenance.json"
+SUMMARY = "summary.parquet"
+#: Units of the named columns (channels and summary numbers); other columns (swept overrides)
+#: get theirs from the suffix of their name.
+_UNITS = {**UNITS, **{f.name: f.metadata["unit"] for f in fields(Summary)}}
 _UNIT_SUFFIXES = (("_mps2", "m/s^2"), ("_radps", "rad/s"), ("_mps", "m/s"), ("_rad", "rad"),
                   ("_nm", "N m"), ("_n", "N"), ("_s", "s"), ("_m", "m"))
 
@@ -43,11 +50,14 @@ class StoreError(RuntimeError):
 
 
 def unit_of(column: str) -> str:
-    """The SI unit a column name carries in its suffix ('1' for a ratio, '' for flags)."""
+    """The SI unit of a column: from the channel and summary specs, else from the suffix of its
+    name ('1' for a ratio)."""
+    if column in _UNITS:
+        return _UNITS[column]
     for suffix, unit in _UNIT_SUFFIXES:
-        if column.endswith(suffix):
+        if column.rsplit(".", 1)[-1].endswith(suffix):
             return unit
-    return "" if column in ("diff_locked", "gear") else "1"
+    return "1"
 
 
 def sha256_file(path: Path) -> str:
@@ -122,7 +132,8 @@ def _metadata(run_id: str, config: Mapping[str, Any], columns: list[str]) -> dic
 def timeseries_table(result: SimulationResult, run_id: str,
                      config: Mapping[str, Any]) -> pa.Table:
     """The time series as an Arrow table with units, run id and config in its metadata."""
-    table = pa.table(dict(result.channels))
+    schema = pa.schema([(c.name, pa.from_numpy_dtype(np.dtype(c.dtype))) for c in CHANNELS])
+    table = pa.table({c.name: result.channels[c.name] for c in CHANNELS}, schema=schema)
     return table.replace_schema_metadata(_metadata(run_id, config, table.column_names))
 
 
@@ -170,14 +181,21 @@ def store_run(store_dir: Path, run_id: str, result: SimulationResult,
     return final
 
 
-def load_provenance(run_dir: Path) -> dict[str, Any]:
-    """The provenance of a stored run, after checking both files against its checksums."""
+def read_provenance(run_dir: Path) -> dict[str, Any]:
+    """The provenance of a stored run as written (its checksums not checked)."""
     path = run_dir / PROVENANCE
     try:
         provenance = json.loads(path.read_text())
-        checksums = provenance["sha256"]
-    except (OSError, ValueError, KeyError) as err:
+        provenance["sha256"]
+    except (OSError, ValueError, KeyError, TypeError) as err:
         raise StoreError(f"{path}: unreadable provenance ({err})") from None
+    return provenance
+
+
+def load_provenance(run_dir: Path) -> dict[str, Any]:
+    """The provenance of a stored run, after checking its files against its checksums."""
+    provenance = read_provenance(run_dir)
+    checksums = provenance["sha256"]
     for name, expected in checksums.items():
         file = run_dir / name
         if not file.is_file():

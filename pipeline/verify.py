@@ -19,12 +19,10 @@ from typing import Any
 import numpy as np
 from omegaconf import OmegaConf
 
+from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline import storage
 from pipeline.build import build_inputs, tir_path
 from pipeline.identity import code_digest
-
-SUMMARY_NUMBERS = ("manoeuvre_time_s", "peak_lateral_acceleration_mps2",
-                   "lateral_acceleration_limit_mps2", "max_path_error_m")
 
 
 @dataclass(frozen=True)
@@ -75,7 +73,7 @@ def verify_run(job_dir: Path, tolerance: float) -> tuple[bool, str, float, str]:
 def verify_sweep(sweep_dir: Path, tolerance: float = 0.0) -> list[Check]:
     """Check every job of a sweep that has a stored run."""
     checks = []
-    for row in storage.read_table(sweep_dir / "summary.parquet").to_pylist():
+    for row in storage.read_table(sweep_dir / storage.SUMMARY).to_pylist():
         if not row["run_id"] or not row["timeseries"]:
             checks.append(Check(row["job"], "-", True, "-", math.nan,
                                 f"no stored run ({row['error']})"))

@@ -12,7 +12,7 @@ from helpers import DEVBOT
 from hydra.errors import ConfigCompositionException
 
 from lsd_core import MagicFormula, ParameterError
-from lsd_core.differential import KINDS
+from lsd_core.differentials import KINDS
 from pipeline import storage
 from pipeline.build import CONF_DIR, build_inputs, differential_from_config, tyre_from_config
 from pipeline.characteristics import configured_differentials, write_characteristics
@@ -23,8 +23,8 @@ def test_every_diff_option_composes_and_builds(compose_cfg, kind):
     cfg = compose_cfg(f"diff={kind}")
     diff = differential_from_config(cfg.diff)
     assert diff.kind == kind
-    assert (diff.plate is not None) == (kind in ("plate", "vcp"))
-    assert (diff.viscous is not None) == (kind in ("vc", "vcp"))
+    assert (getattr(diff, "plate", None) is not None) == (kind in ("plate", "vcp"))
+    assert (getattr(diff, "viscous", None) is not None) == (kind in ("vc", "vcp"))
 
 
 def test_vcp_is_the_plate_and_vc_options_together(compose_cfg):

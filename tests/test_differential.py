@@ -14,19 +14,26 @@ from lsd_core.differential import (
     LEFT_FASTER,
     RIGHT_FASTER,
     STUCK,
-    Differential,
-    PlateParams,
     bias_torque_nm,
-    clutch_mean_radius_m,
-    cross_viscosity_m2ps,
     differential_input_torque_nm,
     next_lock_mode,
-    plate_friction_coefficient,
-    shear_thinning_vc_locking_torque_nm,
-    viscous_coupling_locking_torque_nm,
     wheel_accelerations_radps2,
 )
+from lsd_core.differentials import (
+    LockedDifferential,
+    OpenDifferential,
+    PlateDifferential,
+    PlateParams,
+    VcpDifferential,
+)
+from lsd_core.differentials.plate import clutch_mean_radius_m, plate_friction_coefficient
+from lsd_core.differentials.viscous import (
+    cross_viscosity_m2ps,
+    shear_thinning_vc_locking_torque_nm,
+    viscous_coupling_locking_torque_nm,
+)
 from lsd_core.params import ParameterError
+from pipeline.build import differential_from_config
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 
@@ -153,7 +160,7 @@ def test_cross_viscosity_units_and_limits():
 
 
 def test_eqs5_6_vcp_is_plate_plus_vc():
-    vcp = Differential("vcp", plate=PLATE, viscous=VC)
+    vcp = VcpDifferential(PLATE, VC)
     vc = VC
     # ramp region, Eq. 5: T_d = 1000, omega_d = 0 -> 421.604 + 0
     assert vcp.locking_torque_nm(1000.0, 0.0) == pytest.approx(421.604, abs=1e-3)
@@ -165,9 +172,9 @@ def test_eqs5_6_vcp_is_plate_plus_vc():
 
 def test_open_and_locked_capacities():
     t_d, w = np.array([-500.0, 0.0, 800.0]), np.array([0.0, 3.0, 40.0])
-    assert np.all(Differential("open").locking_torque_nm(t_d, w) == 0.0)
-    assert np.all(np.isinf(Differential("locked").locking_torque_nm(t_d, w)))
-    assert Differential("locked").table().spool
+    assert np.all(OpenDifferential().locking_torque_nm(t_d, w) == 0.0)
+    assert np.all(np.isinf(LockedDifferential().locking_torque_nm(t_d, w)))
+    assert LockedDifferential().table().spool
 
 
 @pytest.mark.parametrize("kind", ["plate", "vc", "vcp"])
@@ -185,7 +192,7 @@ def test_table_matches_equations(kind):
     # preload/ramp kink, at most (slope change) * (grid step) / 4, the slope change being at
     # most the drive ramp slope at the highest friction (C1 + C3) less A_p.
     kink = 0.0
-    if diff.plate is not None:
+    if getattr(diff, "plate", None) is not None:
         step = table.t_d_nm[1] - table.t_d_nm[0]
         kink = (K_DRIVE * (0.03 + 0.09) * 6 * R_M - 0.05) * step / 4.0  # = 3.2 N m
     assert np.all(np.abs(looked_up - exact) <= 0.005 * exact + 0.05 + kink)
@@ -196,7 +203,7 @@ def test_table_matches_equations(kind):
 
 
 def test_table_extrapolates_ramp_region_exactly():
-    diff = Differential("plate", plate=PLATE)
+    diff = PlateDifferential(PLATE)
     table = diff.table(t_d_max_nm=2000.0)
     assert table.lookup(3000.0, 0.0) == pytest.approx(
         3000.0 * K_DRIVE * 0.09 * 6 * R_M, rel=1e-9)
@@ -241,7 +248,7 @@ def run_axle(diff, mu_left, mu_right, t_engine, steps=4000, dt=2e-4, omega=None)
 
 
 def test_open_splits_torque_equally():
-    log = run_axle(Differential("open"), 0.3, 1.4, t_engine=1500.0)
+    log = run_axle(OpenDifferential(), 0.3, 1.4, t_engine=1500.0)
     t_d, t_b = log[:, 3], log[:, 5]
     assert np.all(t_b == 0.0)
     t_left, t_right = 0.5 * (t_d - t_b), 0.5 * (t_d + t_b)
@@ -250,7 +257,7 @@ def test_open_splits_torque_equally():
 
 
 def test_locked_gives_equal_speeds_to_round_off():
-    log = run_axle(Differential("locked"), 0.05, 1.4, t_engine=1500.0)
+    log = run_axle(LockedDifferential(), 0.05, 1.4, t_engine=1500.0)
     assert np.all(log[:, 0] == STUCK)
     assert np.all(log[:, 1] == log[:, 2])
     # the spool carries the whole road torque difference
@@ -258,7 +265,7 @@ def test_locked_gives_equal_speeds_to_round_off():
 
 
 def test_plate_with_one_wheel_on_ice_biases_lock_torque_to_grip():
-    diff = Differential("plate", plate=PLATE)
+    diff = PlateDifferential(PLATE)
     log = run_axle(diff, 0.05, 1.4, t_engine=600.0)
     mode, w_l, w_r, t_d, t_lock, t_b = log[-1]
     assert mode == LEFT_FASTER and w_l > w_r
@@ -275,7 +282,7 @@ def test_plate_with_one_wheel_on_ice_biases_lock_torque_to_grip():
 
 
 def test_pair_within_capacity_stays_locked():
-    diff = Differential("plate", plate=PLATE)
+    diff = PlateDifferential(PLATE)
     log = run_axle(diff, 1.30, 1.40, t_engine=800.0)
     assert np.all(log[:, 0] == STUCK)
     assert np.all(log[:, 1] == log[:, 2])
@@ -284,7 +291,7 @@ def test_pair_within_capacity_stays_locked():
 
 
 def test_slipping_pair_relocks_and_conserves_momentum():
-    diff = Differential("vcp", plate=PLATE, viscous=VC)
+    diff = VcpDifferential(PLATE, VC)
     w0 = SPEED / RADIUS
     log = run_axle(diff, 1.4, 1.4, t_engine=200.0, omega=(w0 + 3.0, w0 - 3.0))
     modes = log[:, 0]
@@ -343,14 +350,14 @@ def test_config_errors():
     plate = {"kind": "plate", **asdict(PLATE)}
     vcp = {**plate, **asdict(VC), "kind": "vcp"}
     with pytest.raises(ParameterError, match=r"diff.kind='spool'"):
-        Differential.from_config({"kind": "spool"})
+        differential_from_config({"kind": "spool"})
     with pytest.raises(ParameterError, match=r"diff.vc_gap_m=0.001: not a parameter of diff"):
-        Differential.from_config({**plate, "vc_gap_m": 0.001})
-    with pytest.raises(ParameterError, match=r"diff.preload_newton=5: unknown differential key"):
-        Differential.from_config({**plate, "preload_newton": 5})
+        differential_from_config({**plate, "vc_gap_m": 0.001})
+    with pytest.raises(ParameterError, match=r"diff.preload_newton=5: unknown key"):
+        differential_from_config({**plate, "preload_newton": 5})
     with pytest.raises(ParameterError,
                        match=r"diff.vc_gap_m=0.0: must be between 0 and 0.01 m \(excluding 0"):
-        Differential.from_config({**vcp, "vc_gap_m": 0.0})
+        differential_from_config({**vcp, "vc_gap_m": 0.0})
     del plate["preload_n"]
     with pytest.raises(ParameterError, match=r"diff.preload_n=None: required for diff kind"):
-        Differential.from_config(plate)
+        differential_from_config(plate)

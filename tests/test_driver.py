@@ -10,7 +10,7 @@ import pytest
 from helpers import inputs
 
 from lsd_core.driver import (
-    RADPS_PER_RPM,
+    DriverGains,
     preview_steer_rad,
     select_gear,
     starting_gear,
@@ -18,16 +18,21 @@ from lsd_core.driver import (
 )
 from lsd_core.params import ParameterError
 from lsd_core.path import RIGHT, circle_path, corner_path
+from lsd_core.units import RADPS_PER_RPM
 
 STRAIGHT = corner_path(500.0, 50.0, math.pi / 2, 60.0, RIGHT)
 
 
 def steer(path, x, y, heading, speed=20.0, times=(0.5,), gains=(0.1,), heading_gain=0.0,
           integral=0.0):
-    return preview_steer_rad(path.x0_m, path.y0_m, path.heading0_rad, path.length_m,
-                             path.curvature_1pm, path.s0_m, x, y, heading, speed, x,
-                             path.project(x, y, x)[2], np.array(times), np.array(gains),
-                             heading_gain, 100.0, 5.0, math.radians(25.0), 0.1, integral)
+    gains = DriverGains(
+        preview_times_s=np.array(times), preview_gains_radpm=np.array(gains),
+        heading_gain=heading_gain, preview_error_limit_m=100.0, minimum_preview_speed_mps=5.0,
+        steer_limit_rad=math.radians(25.0), path_error_integral_gain_radpms=0.1,
+        path_error_integral_time_s=1.0, speed_kp_per_mps=0.0, speed_ki_per_m=0.0,
+        slip_saturation_gain=1.0, upshift_radps=900.0, downshift_radps=400.0)
+    return preview_steer_rad(path, gains, x, y, heading, speed, x, path.project(x, y, x)[2],
+                             integral)
 
 
 def test_preview_steers_back_towards_the_path():

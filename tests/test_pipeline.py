@@ -13,7 +13,7 @@ import pyarrow.parquet as pq
 import pytest
 from helpers import ROOT, run, summary
 
-from lsd_core.simulate import CHANNELS
+from lsd_core.channels import NAMES as CHANNELS
 from pipeline import storage
 from pipeline.build import compose_config
 from pipeline.identity import physics_config, run_id

@@ -9,7 +9,8 @@ from helpers import inputs
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lsd_core.differential import KINDS, LEFT_FASTER, RIGHT_FASTER, bias_torque_nm
+from lsd_core.differential import LEFT_FASTER, RIGHT_FASTER, bias_torque_nm
+from lsd_core.differentials import KINDS
 from lsd_core.tyre import mf_forces_scalar
 
 DIFFS = {kind: inputs(f"diff={kind}").diff for kind in KINDS if kind != "locked"}

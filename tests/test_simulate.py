@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import asdict
 
 import numpy as np
 import pytest
 from helpers import inputs
 
-from lsd_core.differential import KINDS
-from lsd_core.manoeuvre import ManoeuvreParams
+from lsd_core.channels import NAMES as CHANNELS
+from lsd_core.differentials import KINDS
 from lsd_core.params import ParameterError
-from lsd_core.simulate import CHANNELS, SolverParams
+from lsd_core.simulate import SolverParams
+from pipeline.build import manoeuvre_from_config
 
 PATH_LENGTH_M = 120.0 + 25.0 * math.pi
 
@@ -167,7 +168,7 @@ def test_solver_settings_are_checked():
 ])
 def test_manoeuvre_fields_follow_the_kind(overrides, message):
     with pytest.raises(ParameterError, match=message):
-        ManoeuvreParams(**overrides)
-    pan = inputs("manoeuvre=skidpan").manoeuvre
+        manoeuvre_from_config(overrides)
+    pan = {"kind": "skidpan", **asdict(inputs("manoeuvre=skidpan").manoeuvre)}
     with pytest.raises(ParameterError, match=r"manoeuvre.speed_mps=20.0: not a parameter of"):
-        replace(pan, speed_mps=20.0)
+        manoeuvre_from_config({**pan, "speed_mps": 20.0})

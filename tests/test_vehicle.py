@@ -11,10 +11,10 @@ from helpers import inputs
 from scipy.integrate import solve_ivp
 
 from lsd_core.params import ParameterError
+from lsd_core.units import GRAVITY_MPS2
 from lsd_core.vehicle import (
     AXF,
     AYF,
-    GRAVITY_MPS2,
     N_STATE,
     PHI,
     PHID,
@@ -135,13 +135,13 @@ def test_low_g_steer_matches_linear_bicycle_model(direction):
 
 
 def test_engine_map():
-    speeds, full, coast = CAR.engine_table()
-    assert engine_torque_nm(speeds[2], 1.0, speeds, full, coast) == pytest.approx(265.0)
-    assert engine_torque_nm(speeds[2], 0.0, speeds, full, coast) == pytest.approx(-32.0)
+    c = constants()
+    speeds = c.engine_speed_radps
+    assert engine_torque_nm(c, speeds[2], 1.0) == pytest.approx(265.0)
+    assert engine_torque_nm(c, speeds[2], 0.0) == pytest.approx(-32.0)
     mid = 0.5 * (speeds[2] + speeds[3])
-    assert engine_torque_nm(mid, 0.5, speeds, full, coast) == pytest.approx(
-        0.5 * 267.5 + 0.5 * -35.0)
-    assert engine_torque_nm(speeds[-1] * 1.01, 1.0, speeds, full, coast) == pytest.approx(-48.0)
+    assert engine_torque_nm(c, mid, 0.5) == pytest.approx(0.5 * 267.5 + 0.5 * -35.0)
+    assert engine_torque_nm(c, speeds[-1] * 1.01, 1.0) == pytest.approx(-48.0)
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [

@@ -1,0 +1,25 @@
+"""VCP: a plate differential and a viscous coupling in parallel, [PAPER] Eqs. 5-6."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from lsd_core.differential import Differential
+from lsd_core.differentials.plate import PlateParams
+from lsd_core.differentials.viscous import ViscousParams
+
+
+@dataclass(frozen=True)
+class VcpDifferential(Differential):
+    """T_lock = T_p + T_vc ([PAPER] Eqs. 5-6): the torque- and the speed-sensitive parts add."""
+
+    plate: PlateParams
+    viscous: ViscousParams
+
+    kind: ClassVar[str] = "vcp"
+    parts: ClassVar[dict[str, type]] = {"plate": PlateParams, "viscous": ViscousParams}
+
+    def locking_torque_nm(self, t_d_nm, omega_d_radps):
+        return (self.plate.locking_torque_nm(t_d_nm, omega_d_radps)
+                + self.viscous.locking_torque_nm(t_d_nm, omega_d_radps))

@@ -1,0 +1,17 @@
+"""The registry of manoeuvres: ``kind`` (the ``conf/manoeuvre`` option) -> class.
+
+Adding a manoeuvre: its module here (a :class:`lsd_core.manoeuvre.Manoeuvre` subclass), its
+``conf/manoeuvre/<kind>.yaml`` and one line below (docs/architecture.md).
+"""
+
+from __future__ import annotations
+
+from lsd_core.manoeuvre import Manoeuvre
+from lsd_core.manoeuvres.corner import CornerManoeuvre
+from lsd_core.manoeuvres.skidpan import SkidpanManoeuvre
+
+MANOEUVRES: dict[str, type[Manoeuvre]] = {
+    cls.kind: cls for cls in (CornerManoeuvre, SkidpanManoeuvre)}
+KINDS = tuple(MANOEUVRES)
+
+__all__ = ["KINDS", "MANOEUVRES", "CornerManoeuvre", "SkidpanManoeuvre"]

@@ -1,0 +1,70 @@
+"""Skid pan acceleration test ([PAPER] Sec. 4.1).
+
+A circle (the paper's: 30 m radius, right-hand), first at a steady speed, then with an
+acceleration request (a target speed rising at 0.2 g); the test ends when the path error
+exceeds its limit (the paper's 0.2 m) or the speed can no longer follow the request; the
+lateral acceleration limit is the highest lateral acceleration reached while on the path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel
+from lsd_core.params import check_fields
+from lsd_core.path import Path, circle_path
+from lsd_core.units import GRAVITY_MPS2
+from lsd_core.vehicle import VehicleConstants, steady_turn_state
+
+
+@dataclass(frozen=True)
+class SkidpanManoeuvre(Manoeuvre):
+    """The skid pan: ``path_error_limit_m`` and ``speed_shortfall_mps`` end the test (ok);
+    ``laps`` sets the circle length available."""
+
+    radius_m: float
+    direction: int
+    initial_speed_mps: float
+    hold_time_s: float
+    acceleration_request_g: float
+    path_error_limit_m: float
+    speed_shortfall_mps: float
+    laps: float
+    time_limit_s: float
+
+    kind: ClassVar[str] = "skidpan"
+    start_speed_key: ClassVar[str] = "manoeuvre.initial_speed_mps"
+
+    def __post_init__(self) -> None:
+        # upper bounds: test-track sizes and durations (a run stays bounded in time and memory)
+        check_fields(self, self.prefix, {
+            "radius_m": (0.0, 10000.0, True, False, "m"),
+            "initial_speed_mps": (0.0, 100.0, True, False, "m/s"),
+            "hold_time_s": (0.0, 600.0, False, False, "s"),
+            "acceleration_request_g": (0.0, 2.0, True, False, "g"),
+            "path_error_limit_m": (0.0, 100.0, True, False, "m"),
+            "speed_shortfall_mps": (0.0, 100.0, True, False, "m/s"),
+            "laps": (0.0, 1000.0, True, False, ""),
+            "time_limit_s": (0.0, 3600.0, True, False, "s"),
+        })
+        self.path()  # checks the direction
+
+    def path(self) -> Path:
+        return circle_path(self.radius_m, self.direction, self.laps)
+
+    def model(self) -> ManoeuvreModel:
+        return ManoeuvreModel(
+            start_speed_mps=self.initial_speed_mps,
+            acceleration_request_mps2=self.acceleration_request_g * GRAVITY_MPS2,
+            hold_time_s=self.hold_time_s, fail_path_error_m=math.inf,
+            end_path_error_m=self.path_error_limit_m,
+            speed_shortfall_mps=self.speed_shortfall_mps, finishes_at_path_end=False,
+            time_limit_s=self.time_limit_s)
+
+    def start_state(self, car: VehicleConstants, state: np.ndarray) -> None:
+        """Steady running on the circle (:func:`lsd_core.vehicle.steady_turn_state`)."""
+        steady_turn_state(car, state, self.radius_m, self.direction)
