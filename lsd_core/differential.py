@@ -115,8 +115,17 @@ class Differential:
     spool: ClassVar[bool] = False
 
     def locking_torque_nm(self, t_d_nm, omega_d_radps):
-        """T_lock (N m) >= 0 at input torque ``t_d_nm`` and speed difference (rad/s)."""
-        raise NotImplementedError
+        """T_lock (N m) >= 0 at input torque ``t_d_nm`` and speed difference (rad/s).
+
+        By default the sum of the parts' capacities in their order (parts acting in parallel,
+        as [PAPER] Eqs. 5-6 add the plate's and the coupling's); a model without parts
+        overrides it.
+        """
+        total = None
+        for name in self.parts:
+            torque = getattr(self, name).locking_torque_nm(t_d_nm, omega_d_radps)
+            total = torque if total is None else total + torque
+        return total
 
     def table(self, t_d_max_nm: float = 5000.0, omega_d_max_radps: float = 150.0,
               n_t_d: int = 401, n_omega_d: int = 1501) -> LockingTable:

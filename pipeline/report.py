@@ -24,11 +24,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from lsd_core.differentials import KINDS
 from lsd_core.units import RPM_PER_RADPS
 from pipeline import characteristics, storage
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
+#: The differentials of the paper's study (the columns of its Table 1), in its order.
+PAPER_DIFFS = tuple(pd.read_csv(REFERENCE / "paper_table1.csv", comment="#", nrows=0).columns[2:])
 T_D_PLOT_NM = 1500.0  # input torque range of the characteristic plots (~ first-gear maximum)
 #: One colour per differential, used by every figure.
 DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc": "#2ca02c",
@@ -252,7 +253,7 @@ def fig_skidpan(study: Study, out: Path) -> list[Path]:
     plt = _pyplot()
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     missing = []
-    for kind in KINDS:
+    for kind in PAPER_DIFFS:
         row = study.run("skidpan", kind)
         if row is None:
             missing.append(kind)
@@ -306,7 +307,7 @@ def fig_corner(study: Study, out: Path, speed: float, name: str) -> list[Path]:
     plt = _pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True, sharex=True)
     missing = []
-    for kind in KINDS:
+    for kind in PAPER_DIFFS:
         row = study.run("corner", kind, speed)
         if row is None:
             missing.append(kind)
@@ -375,7 +376,7 @@ def table1(study: Study) -> pd.DataFrame:
     paper = pd.read_csv(REFERENCE / "paper_table1.csv", comment="#")
     rows = []
     for _, ref in paper.iterrows():
-        for kind in KINDS:
+        for kind in PAPER_DIFFS:
             run = study.run("corner", kind, ref["speed_mps"])
             ours = math.nan if run is None else float(run[ref["metric"]])
             rows.append({"metric": ref["metric"], "speed_mps": ref["speed_mps"], "diff": kind,
@@ -387,7 +388,7 @@ def table1(study: Study) -> pd.DataFrame:
 def skidpan_limits(study: Study) -> pd.DataFrame:
     paper = pd.read_csv(REFERENCE / "paper_skidpan.csv", comment="#").set_index("diff")
     rows = []
-    for kind in KINDS:
+    for kind in PAPER_DIFFS:
         run = study.run("skidpan", kind)
         ours = math.nan if run is None else float(run["lateral_acceleration_limit_mps2"])
         ref = float(paper["lateral_acceleration_limit_mps2"].get(kind, math.nan))
@@ -418,10 +419,10 @@ def write_tables(study: Study, out: Path) -> dict[str, pd.DataFrame]:
     for frame, name in ((t1, "table1"), (sp, "skidpan_limits")):
         text = frame.to_csv(index=False, lineterminator="\n")  # shortest exact repr
         storage.write_atomic(out / f"{name}.csv", lambda tmp, t=text: Path(tmp).write_text(t))
-    header = ["ours (paper, ours - paper)", *KINDS]
+    header = ["ours (paper, ours - paper)", *PAPER_DIFFS]
     md = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     md += ["| " + " | ".join(line) + " |" for line in _wide(t1)]
-    tex = ["\\begin{tabular}{l" + "r" * len(KINDS) + "}", " & ".join(header) + " \\\\",
+    tex = ["\\begin{tabular}{l" + "r" * len(PAPER_DIFFS) + "}", " & ".join(header) + " \\\\",
            "\\hline"]
     tex += [" & ".join(line).replace("^2", "$^2$") + " \\\\" for line in _wide(t1)]
     tex.append("\\end{tabular}")
@@ -470,7 +471,7 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path) -> Path
              "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 6px}"
              ".gap{color:#b00000}</style></head><body><h1>lsd-study report</h1>"]
     parts.append("<h2>Table 1: constant-velocity corner</h2><p>Each cell: ours (paper, "
-                 "ours - paper).</p>" + _html_table(["", *KINDS], _wide(tables["table1"])))
+                 "ours - paper).</p>" + _html_table(["", *PAPER_DIFFS], _wide(tables["table1"])))
     sp = tables["skidpan"]
     parts.append("<h2>Skid pan lateral acceleration limits (m/s^2)</h2>" + _html_table(
         ["diff", "ours", "paper", "ours - paper"],

@@ -164,6 +164,3 @@ class PlateDifferential(Differential):
 
     kind: ClassVar[str] = "plate"
     parts: ClassVar[dict[str, type]] = {"plate": PlateParams}
-
-    def locking_torque_nm(self, t_d_nm, omega_d_radps):
-        return self.plate.locking_torque_nm(t_d_nm, omega_d_radps)

@@ -19,7 +19,3 @@ class VcpDifferential(Differential):
 
     kind: ClassVar[str] = "vcp"
     parts: ClassVar[dict[str, type]] = {"plate": PlateParams, "viscous": ViscousParams}
-
-    def locking_torque_nm(self, t_d_nm, omega_d_radps):
-        return (self.plate.locking_torque_nm(t_d_nm, omega_d_radps)
-                + self.viscous.locking_torque_nm(t_d_nm, omega_d_radps))

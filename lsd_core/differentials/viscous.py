@@ -116,6 +116,3 @@ class ViscousDifferential(Differential):
 
     kind: ClassVar[str] = "vc"
     parts: ClassVar[dict[str, type]] = {"viscous": ViscousParams}
-
-    def locking_torque_nm(self, t_d_nm, omega_d_radps):
-        return self.viscous.locking_torque_nm(t_d_nm, omega_d_radps)
