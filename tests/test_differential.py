@@ -247,12 +247,21 @@ def run_axle(diff, mu_left, mu_right, t_engine, steps=4000, dt=2e-4, omega=None)
     return np.array(log)
 
 
+def wheel_torques(log, mu_left, mu_right, dt=2e-4):
+    """The torque the differential gave each wheel, from the wheel speeds themselves:
+    J (omega[k+1] - omega[k]) / dt - T_road(omega[k]) (explicit Euler steps of run_axle)."""
+    w_l, w_r = log[:, 1], log[:, 2]
+    left = J_WHEEL * np.diff(w_l) / dt - road_torque(w_l[:-1], mu_left)
+    right = J_WHEEL * np.diff(w_r) / dt - road_torque(w_r[:-1], mu_right)
+    return left, right
+
+
 def test_open_splits_torque_equally():
     log = run_axle(OpenDifferential(), 0.3, 1.4, t_engine=1500.0)
-    t_d, t_b = log[:, 3], log[:, 5]
-    assert np.all(t_b == 0.0)
-    t_left, t_right = 0.5 * (t_d - t_b), 0.5 * (t_d + t_b)
-    assert np.all(t_left == t_right)
+    left, right = wheel_torques(log, 0.3, 1.4)
+    t_d = log[:-1, 3]
+    np.testing.assert_allclose(left, 0.5 * t_d, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(right, 0.5 * t_d, rtol=1e-6, atol=1e-6)
     assert log[-1, 1] > log[-1, 2]  # the low-grip wheel spins up
 
 
@@ -267,11 +276,14 @@ def test_locked_gives_equal_speeds_to_round_off():
 def test_plate_with_one_wheel_on_ice_biases_lock_torque_to_grip():
     diff = PlateDifferential(PLATE)
     log = run_axle(diff, 0.05, 1.4, t_engine=600.0)
-    mode, w_l, w_r, t_d, t_lock, t_b = log[-1]
+    mode, w_l, w_r, t_d, t_lock, _ = log[-2]
     assert mode == LEFT_FASTER and w_l > w_r
-    # slipping: right (slower, gripping) wheel gets exactly T_lock more than the left
-    t_left, t_right = 0.5 * (t_d - t_b), 0.5 * (t_d + t_b)
-    assert t_right - t_left == pytest.approx(t_lock, rel=1e-12)
+    # slipping: the right (slower, gripping) wheel gets T_lock more than the left, as the
+    # wheel speeds show
+    left, right = wheel_torques(log[-2:], 0.05, 1.4)
+    assert right[0] - left[0] == pytest.approx(t_lock, rel=1e-6)
+    assert left[0] + right[0] == pytest.approx(t_d, rel=1e-6)
+    t_left = float(left[0])
     # and T_lock is Eq. 1 at this state, by hand: |T_d| k_drive mu_p(omega_d) Z_f R_m
     mu_p = 0.03 * math.tanh(0.05 * (w_l - w_r) / RPM) + 0.09
     assert t_d > PLATE.critical_torques_nm(w_l - w_r)[0]

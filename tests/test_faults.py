@@ -82,22 +82,30 @@ def test_kill_while_writing_leaves_nothing_that_reads_as_valid(tmp_path):
     args = [sys.executable, "run.py", "-m", "diff=open,locked,plate", *SPEED,
             f"hydra.sweep.dir={sweep}", f"store_dir={store}"]
     for _ in range(2):
+        stale = set(store.glob(".*.tmp"))  # left by the previous kill, if it landed there
         proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL, start_new_session=True)
         deadline = time.time() + 300
-        while not list(store.glob(".*.tmp")):
+        while not set(store.glob(".*.tmp")) - stale:  # this process is writing a run
             assert proc.poll() is None and time.time() < deadline, "ended before the kill"
             time.sleep(0.001)
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
         assert_store_intact(store)
         assert not (sweep / "summary.parquet").exists()
+    # a stale staging directory of a killed write, for a run the rerun stores: never read
+    planted = store / f".{'0' * 16}.planted.tmp"
+    planted.mkdir()
+    (planted / storage.TIMESERIES).write_bytes(b"PAR1 half a file")
     done = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     rows = summary(sweep)
     assert [(r["job"], r["status"]) for r in rows] == [(0, "ok"), (1, "ok"), (2, "ok")]
     assert len(stored_runs(store)) == 3
     assert_store_intact(store)
+    # leftovers of killed writes are ignored: not runs, and the sweep verifies bit for bit
+    assert planted.is_dir() and all(p.name.startswith(".") for p in store.glob("*.tmp"))
+    assert all(check.ok for check in verify_sweep(sweep))
 
 
 def test_two_sweeps_into_one_store_at_once(tmp_path):

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import random
-import time
 
 import pytest
 from omegaconf import DictConfig, ListConfig, OmegaConf
@@ -25,7 +24,6 @@ BAD_VALUES = (0, -1.0, math.nan, math.inf, -math.inf, 1e300, "abc", True)
 PHYSICS = ("vehicle", "tyre", "diff", "manoeuvre", "driver", "solver")
 #: options whose keys together cover every numeric key of the physics groups
 BASES = ("diff=vcp", "diff=vcp manoeuvre=skidpan")
-WALL_LIMIT_S = 20.0  # a run may not take longer than this (the slowest valid one: ~1 s)
 
 
 def numeric_keys(cfg: DictConfig) -> list[str]:
@@ -48,7 +46,7 @@ def numeric_keys(cfg: DictConfig) -> list[str]:
 
 
 def outcome(cfg: DictConfig, changes: dict[str, object]) -> str:
-    """'schema', 'rejected' or the run's status; asserts the message and the time bound."""
+    """'schema', 'rejected' or the run's status; asserts the message and the step bound."""
     cfg = cfg.copy()
     for key, value in changes.items():
         try:
@@ -63,13 +61,14 @@ def outcome(cfg: DictConfig, changes: dict[str, object]) -> str:
         assert "\n" not in message and "=" in message and ": " in message, message
         assert message.split("=", 1)[0].split(".")[0] in PHYSICS, message
         return "rejected"
-    start = time.perf_counter()
     try:
-        summary = inputs.simulate().summary
+        result = inputs.simulate()
     except ParameterError as err:  # a request the car cannot start (e.g. a speed too high)
         assert "\n" not in str(err), str(err)
         return "rejected"
-    assert time.perf_counter() - start < WALL_LIMIT_S
+    # never a hang: the run ends within the steps its time limit allows
+    assert result.steps <= math.ceil(inputs.manoeuvre.model().time_limit_s / inputs.solver.dt_s)
+    summary = result.summary
     assert summary.status in ("ok", "failed")
     assert summary.status == "ok" or summary.error, "a failed run must give its reason"
     return summary.status

@@ -9,11 +9,13 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 from helpers import ROOT, run, summary
 
 from lsd_core.channels import NAMES as CHANNELS
+from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline import storage
 from pipeline.build import compose_config
 from pipeline.identity import physics_config, run_id
@@ -63,7 +65,13 @@ def test_job_dirs_hold_results_and_provenance(sweep):
         assert (job / name).exists(), name
     provenance = storage.load_provenance(job)
     assert provenance["run_id"] == summary(tmp / "sweep")[1]["run_id"]
-    assert len(provenance["git_commit"]) == 40 or provenance["git_commit"] == "unknown"
+    # in a git checkout the commit is known and is the checkout's HEAD
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
+                          text=True)
+    if head.returncode == 0:
+        assert provenance["git_commit"] == head.stdout.strip()
+    else:
+        assert provenance["git_commit"] == "unknown"
     assert {"numpy", "numba", "pyarrow"} <= set(provenance["packages"])
     assert provenance["config"]["diff"]["kind"] == "open"
 
@@ -83,6 +91,63 @@ def test_rerun_hits_the_cache_and_force_recomputes(sweep):
     assert row["manoeuvre_time_s"] == first[0]["manoeuvre_time_s"]
     assert "cache hit" not in forced.stderr
     assert len(list((tmp / "store").glob("[!.]*"))) == 4
+
+
+@pytest.mark.parametrize("damage", ["truncate", "alter"])
+def test_corrupt_stored_run_is_set_aside_and_recomputed(tmp_path, damage):
+    """A stored file that fails its checksum is not a cache hit: the run is moved aside and
+    simulated again, and the new result is bit-identical to the original."""
+    store = tmp_path / "store"
+    args = ["diff=open", "manoeuvre.speed_mps=15", *GRIP, f"store_dir={store}"]
+    run([*args, f"hydra.run.dir={tmp_path / 'first'}"], tmp_path)
+    rid = summary(tmp_path / "first")[0]["run_id"]
+    original = storage.load_provenance(store / rid)["sha256"]
+    first_result = storage.read_table(store / rid / storage.RESULT).to_pylist()[0]
+    series = store / rid / storage.TIMESERIES
+    data = series.read_bytes()
+    os.unlink(series)  # the job directory keeps its own link to the intact file
+    series.write_bytes(data[: len(data) // 2] if damage == "truncate"
+                       else data[:100] + bytes([data[100] ^ 1]) + data[101:])
+    run([*args, f"hydra.run.dir={tmp_path / 'second'}"], tmp_path)
+    row = summary(tmp_path / "second")[0]
+    assert row["run_id"] == rid and not row["cache_hit"] and row["status"] == "ok"
+    aside = list(store.glob(f".{rid}.corrupt.*/{rid}"))
+    assert len(aside) == 1 and storage.verified_provenance(aside[0]) is None
+    # the same bits again: the time series, and every physics number of the result (the
+    # result file also holds the wall time, which is the machine's)
+    assert storage.load_provenance(store / rid)["sha256"][storage.TIMESERIES] == \
+        original[storage.TIMESERIES]
+    new = storage.read_table(store / rid / storage.RESULT).to_pylist()[0]
+    np.testing.assert_equal([new[k] for k in SUMMARY_NUMBERS],
+                            [first_result[k] for k in SUMMARY_NUMBERS])  # NaN equals NaN
+
+
+def test_internal_error_is_a_failed_row_in_a_multirun(tmp_path, monkeypatch):
+    """A bug inside a job (not bad input) becomes that job's failed row, named as an internal
+    error, and the sweep goes on."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+    from omegaconf import open_dict
+
+    from pipeline import jobs
+
+    cfg = compose_config("diff=open", f"store_dir={tmp_path / 'store'}",
+                         return_hydra_config=True)
+    with open_dict(cfg):
+        cfg.hydra.mode = RunMode.MULTIRUN
+        cfg.hydra.runtime.output_dir = str(tmp_path / "sweep" / "0")
+        cfg.hydra.sweep.dir = str(tmp_path / "sweep")
+        cfg.hydra.job.num = 0
+    HydraConfig.instance().set_config(cfg)
+
+    def broken(*args, **kwargs):
+        raise KeyError("a bug")
+
+    monkeypatch.setattr(jobs, "_simulate_or_reuse", broken)
+    row = jobs.run_job(cfg)
+    assert row["status"] == "failed"
+    assert row["error"] == "internal error: KeyError: 'a bug'"
+    assert summary(tmp_path / "sweep" / "0")[0]["error"] == row["error"]
 
 
 def test_failing_job_gives_failed_row_and_exit_status(tmp_path):

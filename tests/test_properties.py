@@ -5,11 +5,17 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from helpers import inputs
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lsd_core.differential import LEFT_FASTER, RIGHT_FASTER, bias_torque_nm
+from lsd_core.differential import (
+    LEFT_FASTER,
+    RIGHT_FASTER,
+    bias_torque_nm,
+    wheel_accelerations_radps2,
+)
 from lsd_core.differentials import KINDS
 from lsd_core.tyre import mf_forces_scalar
 
@@ -43,10 +49,22 @@ def test_capacity_non_decreasing_in_torque_and_speed_difference(kind, t_d, w, gr
 @given(t_lock=st.floats(0.0, 5000.0), hold=st.floats(-5000.0, 5000.0),
        faster_left=st.booleans())
 def test_bias_flows_from_the_faster_to_the_slower_wheel(t_lock, hold, faster_left):
+    """A slipping clutch conserves the axle's torque and only dissipates: with the wheel
+    accelerations of the torque split, J (a_L + a_R) = T_d + T_road,L + T_road,R, and the
+    power the bias puts into the pair, -T_b (omega_L - omega_R) / 2 (T_L = (T_d - T_b) / 2,
+    T_R = (T_d + T_b) / 2), is never positive: torque flows from the faster wheel."""
     mode = LEFT_FASTER if faster_left else RIGHT_FASTER
-    t_b = bias_torque_nm(hold, 0.0, t_lock, mode)  # T_b = T_right - T_left
-    assert abs(t_b) <= t_lock
-    assert (t_b >= 0.0) if faster_left else (t_b <= 0.0)
+    t_d, j, road_right = 800.0, 1.2, -300.0
+    road_left = road_right + hold
+    t_b = bias_torque_nm(road_left, road_right, t_lock, mode)
+    a_left, a_right = wheel_accelerations_radps2(t_d, 0.0, road_left, road_right, t_b, j, mode)
+    assert j * (a_left + a_right) == pytest.approx(t_d + road_left + road_right, abs=1e-6)
+    omega_d = 1.0 if faster_left else -1.0  # the mode's sign of omega_L - omega_R
+    torque_left = j * a_left - road_left  # what the differential gives each wheel
+    torque_right = j * a_right - road_right
+    assert torque_right - torque_left == pytest.approx(t_b, abs=1e-6)
+    assert -t_b * omega_d / 2.0 <= 1e-12
+    assert abs(torque_right - torque_left) <= t_lock + 1e-6
 
 
 finite = st.floats(-1e3, 1e3, allow_nan=False)

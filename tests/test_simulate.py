@@ -13,9 +13,11 @@ from lsd_core.channels import NAMES as CHANNELS
 from lsd_core.differentials import KINDS
 from lsd_core.params import ParameterError
 from lsd_core.simulate import SolverParams
+from lsd_core.units import GRAVITY_MPS2
 from pipeline.build import manoeuvre_from_config
 
 PATH_LENGTH_M = 120.0 + 25.0 * math.pi
+TYRE, CAR = inputs().tyre, inputs().vehicle
 
 
 def corner(kind, speed, *overrides):
@@ -123,6 +125,40 @@ def test_time_limit_ends_the_run():
     assert run.summary.end_time_s == pytest.approx(2.0)
 
 
+@pytest.mark.parametrize(("overrides", "reason"), [
+    (("vehicle.weight_distribution_front=0.25", "manoeuvre.speed_mps=32",
+      "manoeuvre.max_path_error_m=50"), "spin (sideslip above 30 degrees)"),
+    # a 1 ms load-transfer filter at a 10 ms step: far outside RK4's stability limit
+    (("vehicle.load_transfer_time_constant_s=0.001", "solver.dt_s=0.01",
+      "solver.log_interval_s=0.01"), "non-finite state"),
+    (("manoeuvre=skidpan", "manoeuvre.laps=0.1"), "reached the end of the path"),
+])
+def test_every_other_failure_reason(overrides, reason):
+    """Each way a run can fail ends it with that reason (path error and time limit above)."""
+    run = inputs("diff=open", *overrides).simulate()
+    assert run.summary.status == "failed" and run.summary.error == reason
+    assert run.summary.end_time_s < inputs("diff=open", *overrides).manoeuvre.time_limit_s
+
+
+def test_slip_saturation_holds_the_driven_wheels_near_their_peak():
+    """A low-grip launch in a straight line (a 2 km circle) with a 1 g speed request: both
+    driven wheels (locked together) pass the slip ratio of their peak drive force, and the
+    saturated throttle ([PAPER] Sec. 3) keeps them within 10 % of it instead of spinning up;
+    while saturated the throttle is below 1."""
+    launch = inputs("diff=locked", "manoeuvre=skidpan", "manoeuvre.radius_m=2000",
+                    "manoeuvre.laps=0.05", "manoeuvre.initial_speed_mps=8",
+                    "manoeuvre.hold_time_s=0.5", "manoeuvre.acceleration_request_g=1.0",
+                    "manoeuvre.speed_shortfall_mps=50", "manoeuvre.time_limit_s=4",
+                    "tyre.scaling.LMUX=0.6")
+    ch = launch.simulate().channels
+    over = np.maximum(*(ch[f"slip_ratio_{w}"] / launch.tyre.peak_slip_ratio(ch[f"fz_{w}_n"])
+                        for w in ("fl", "fr")))
+    assert (over > 1.0).sum() > 100  # the demand is beyond the tyres for most of the run
+    assert over.max() < 1.1
+    assert np.all(ch["throttle"][over > 1.01] < 1.0)
+    assert ch["speed_mps"][-1] < ch["target_speed_mps"][-1] - 10.0  # traction-limited
+
+
 def test_speed_the_gearing_cannot_hold_is_rejected():
     with pytest.raises(ValueError, match="above what top gear reaches"):
         corner("open", 80.0)
@@ -138,7 +174,15 @@ def test_skidpan_ends_at_the_limit_on_the_path(skidpans):
         s = run.summary
         assert s.status == "ok" and s.error == "", kind
         assert s.max_path_error_m <= 0.2 + 1e-12
-        assert 10.0 < s.lateral_acceleration_limit_mps2 < 20.0
+        # no more than the tyres can give: sum of mu_y(Fz_i) Fz_i over the car's mass, at
+        # most the peak mu_y at the lightest load any wheel had times (weight + downforce)
+        fz = np.concatenate([run.channels[f"fz_{w}_n"] for w in ("fl", "fr", "rl", "rr")])
+        mu_max = float(np.max(TYRE.peak_friction(np.maximum(fz, 100.0))[1]))
+        speed = run.channels["speed_mps"][-1]
+        weight = CAR.mass_kg * GRAVITY_MPS2 + 0.5 * CAR.air_density_kgpm3 * CAR.lift_area_m2 \
+            * speed**2
+        bound = mu_max * weight / CAR.mass_kg
+        assert 0.7 * bound < s.lateral_acceleration_limit_mps2 <= bound, (kind, bound)
     limits = {k: r.summary.lateral_acceleration_limit_mps2 for k, r in skidpans.items()}
     assert limits["locked"] > limits["open"]
     assert limits["plate"] > limits["open"] and limits["vcp"] > limits["open"]

@@ -93,6 +93,69 @@ def test_book_mf61_aligning_moment_by_hand(book):
     assert forces.mz > 0.0  # aligning: turns the wheel towards its direction of travel
 
 
+def test_book_mf61_combined_slip_by_hand(book):
+    """Combined slip at kappa = 0.06, alpha = 0.07 rad and Fz = 5200 N (dfz = 0.3), gamma = 0,
+    worked from [P06] 4.E9-4.E30 (pure slip), 4.E50-4.E67 (Gxa, Gyk, SVyk) and 4.E71-4.E78 (Mz
+    with the equivalent slips of 4.E77-78) with the coefficients of Pacejka (2006) Table A3.1
+    (the .tir file; LMU* = 1 and dpi = 0, so the MF 6.1 friction scalings are 1)."""
+    fz, kappa, alpha, fz0, r0 = 5200.0, 0.06, 0.07, 4000.0, 0.313
+    dfz = (fz - fz0) / fz0
+    ta = math.tan(alpha)  # alpha* (Vcx > 0)
+    # pure longitudinal: SHx = PHX1 + PHX2 dfz, Cx = PCX1, mu_x = PDX1 + PDX2 dfz,
+    # Ex = PEX1 + PEX2 dfz + PEX3 dfz^2, Kx = Fz (PKX1 + PKX2 dfz) exp(PKX3 dfz)
+    kx = fz * (21.51 - 0.163 * dfz) * math.exp(0.245 * dfz)
+    dx = (1.21 - 0.037 * dfz) * fz
+    fx0 = mf(kappa - 0.002 + 0.002 * dfz, kx / (1.685 * dx), 1.685, dx,
+             0.344 + 0.095 * dfz - 0.02 * dfz**2)
+    # pure lateral (MF 6.1, gamma = 0): mu_y = PDY1 + PDY2 dfz, Ky = PKY1 Fz0 sin(PKY4
+    # atan(Fz / (PKY2 Fz0))), SVy = Fz (PVY1 + PVY2 dfz), SHy = PHY1 + PHY2 dfz,
+    # Ey = (PEY1 + PEY2 dfz) (1 - PEY3 sgn(alpha_y))
+    mu_y = -0.99 + 0.145 * dfz
+    dy = mu_y * fz
+    ky = -14.95 * fz0 * math.sin(2.0 * math.atan(fz / (2.13 * fz0)))
+    svy = fz * (0.045 - 0.024 * dfz)
+    shy = 0.003 - 0.001 * dfz
+    by = ky / (1.193 * dy)
+    fy0 = mf(ta + shy, by, 1.193, dy, (-1.003 - 0.537 * dfz) * (1.0 + 0.083)) + svy
+    # Gxa: Bxa = RBX1 cos(atan(RBX2 kappa)), Cxa = RCX1, Exa = REX1 + REX2 dfz = 0, SHxa = RHX1
+    bxa = 12.35 * math.cos(math.atan(-10.77 * kappa))
+    gxa = (math.cos(1.092 * math.atan(bxa * (ta + 0.007)))
+           / math.cos(1.092 * math.atan(bxa * 0.007)))
+    fx = gxa * fx0
+    # Gyk: Byk = RBY1 cos(atan(RBY2 (alpha* - RBY3))), Cyk = RCY1, Eyk = 0, SHyk = RHY1;
+    # SVyk = mu_y Fz (RVY1 + RVY2 dfz) cos(atan(RVY4 alpha*)) sin(RVY5 atan(RVY6 kappa))
+    byk = 6.461 * math.cos(math.atan(4.196 * (ta + 0.015)))
+    gyk = (math.cos(1.081 * math.atan(byk * (kappa + 0.009)))
+           / math.cos(1.081 * math.atan(byk * 0.009)))
+    svyk = (mu_y * fz * (0.053 - 0.073 * dfz) * math.cos(math.atan(35.44 * ta))
+            * math.sin(1.9 * math.atan(-10.71 * kappa)))
+    fy = gyk * fy0 + svyk
+    # Mz: alpha_t = alpha* + QHZ1 + QHZ2 dfz, Bt = QBZ1 + QBZ2 dfz + QBZ3 dfz^2, Ct = QCZ1,
+    # Dt = Fz (R0 / Fz0) (QDZ1 + QDZ2 dfz), Et = (QEZ1 + QEZ2 dfz) (1 + QEZ4 (2/pi)
+    # atan(Bt Ct alpha_t)); alpha_r = alpha* + SHy + SVy / Ky, Br = QBZ9,
+    # Dr = Fz R0 (QDZ6 + QDZ7 dfz); equivalent slips sqrt(alpha^2 + (Kx / Ky)^2 kappa^2) sgn
+    alpha_t = ta + 0.007 - 0.002 * dfz
+    bt = 8.964 - 1.106 * dfz - 0.842 * dfz**2
+    dt = fz * (r0 / fz0) * (0.1 - 0.001 * dfz)
+    et = (-1.609 - 0.359 * dfz) * (1.0 + 0.174 * (2.0 / math.pi)
+                                   * math.atan(bt * 1.18 * alpha_t))
+    alpha_r = ta + shy + svy / ky
+    extra = (kx / ky) ** 2 * kappa**2
+    alpha_t_eq = math.copysign(math.sqrt(alpha_t**2 + extra), alpha_t)
+    alpha_r_eq = math.copysign(math.sqrt(alpha_r**2 + extra), alpha_r)
+    bta = bt * alpha_t_eq
+    trail = dt * math.cos(1.18 * math.atan(bta - et * (bta - math.atan(bta)))) * math.cos(alpha)
+    mzr = fz * r0 * -0.008 * math.cos(math.atan(18.47 * alpha_r_eq)) * math.cos(alpha)
+    arm = r0 * (0.043 + 0.001 * fy / fz0)
+    mz = -trail * (fy - svyk) + mzr + arm * fx
+    forces = book.forces(fz, kappa, alpha, 0.0, 20.0)
+    assert float(forces.fx) == pytest.approx(fx, rel=1e-12)
+    assert float(forces.fy) == pytest.approx(fy, rel=1e-12)
+    assert float(forces.mz) == pytest.approx(mz, rel=1e-12)
+    # the combined-slip terms matter here: each is far from its neutral value
+    assert gxa < 0.9 and gyk < 0.95 and abs(svyk) > 50.0 and extra > 0.1 * alpha_t**2
+
+
 def test_mz_zero_without_coefficients(devbot):
     assert np.all(devbot.forces(3000.0, np.linspace(-0.2, 0.2, 9), 0.1).mz == 0.0)
 
@@ -207,7 +270,15 @@ def test_camber_changes_side_force_smoothly(path):
     gammas = np.radians(np.linspace(-5, 5, 11))
     fy = tyre.forces(fz, 0.0, 0.0, gammas).fy
     assert np.all(np.isfinite(fy)) and np.ptp(fy) > 10.0  # camber thrust exists
-    assert np.all(np.abs(np.diff(fy, 2)) < np.ptp(fy))
+    # smooth (C2) away from gamma = 0 (where the |gamma| terms, e.g. Ky (1 - PKY3 |gamma|),
+    # put a kink by the formula's design): the central second difference shrinks with the
+    # square of the step, so halving the step quarters it (a kink would only halve it)
+    for gamma in np.radians([-3.0, -1.0, 2.0, 4.0]):
+        def second_difference(h, gamma=gamma):
+            f = tyre.forces(fz, 0.0, 0.0, np.array([gamma - h, gamma, gamma + h])).fy
+            return f[0] - 2.0 * f[1] + f[2]
+        h = math.radians(0.4)
+        assert second_difference(h) / second_difference(h / 2) == pytest.approx(4.0, rel=0.05)
 
 
 def test_slip_quantities_finite_at_and_near_standstill():

@@ -61,6 +61,45 @@ def test_static_loads_by_hand():
     assert loads[1] > loads[0] and loads[3] > loads[2]
 
 
+@pytest.mark.parametrize(("vx", "ax", "ay", "phi", "phid"), [
+    (30.0, 3.0, 9.0, -0.02, 0.1), (20.0, -8.0, -12.0, 0.03, -0.3), (45.0, 0.0, 0.0, 0.0, 0.0)])
+def test_wheel_loads_against_the_per_axle_transfer_formula(vx, ax, ay, phi, phid):
+    """Each wheel load by hand from the vehicle parameters (Milliken & Milliken, *Race Car
+    Vehicle Dynamics*, Ch. 18; Gillespie, *Fundamentals of Vehicle Dynamics*, Ch. 8):
+
+    axle loads W b/L + f_D D and W a/L + (1 - f_D) D with downforce D = 0.5 rho ClA v^2;
+    longitudinal transfer (m a_x + F_drag) h / L, F_drag = 0.5 rho CdA v^2, off the front;
+    lateral transfer of each axle dFz_i = (K_i phi + C_i phi' + (m_s,i h_rc,i + m_u,i R) a_y)
+    / t_i, with K_f = f K, C_f = f C, K_r = (1 - f) K, m_s,f = m_s b / L; a left turn (a_y > 0,
+    phi > 0) loads the right wheels.
+    """
+    car, c = CAR, constants()
+    m, g, wheelbase, h = car.mass_kg, GRAVITY_MPS2, car.wheelbase_m, car.cg_height_m
+    b = car.weight_distribution_front * wheelbase  # CG to rear axle
+    a = wheelbase - b
+    radius = TYRE.unloaded_radius_m
+    downforce = 0.5 * car.air_density_kgpm3 * car.lift_area_m2 * vx**2
+    drag = 0.5 * car.air_density_kgpm3 * car.drag_area_m2 * vx**2
+    transfer = (m * ax + drag) * h / wheelbase
+    front = m * g * b / wheelbase + car.downforce_front_fraction * downforce - transfer
+    rear = m * g * a / wheelbase + (1 - car.downforce_front_fraction) * downforce + transfer
+    sprung = m - car.unsprung_mass_front_kg - car.unsprung_mass_rear_kg
+    f = car.roll_stiffness_front_fraction
+    d_front = (f * car.roll_stiffness_nmprad * phi + f * car.roll_damping_nmsprad * phid
+               + (sprung * b / wheelbase * car.roll_centre_height_front_m
+                  + car.unsprung_mass_front_kg * radius) * ay) / car.track_front_m
+    d_rear = ((1 - f) * car.roll_stiffness_nmprad * phi + (1 - f) * car.roll_damping_nmsprad
+              * phid + (sprung * a / wheelbase * car.roll_centre_height_rear_m
+                        + car.unsprung_mass_rear_kg * radius) * ay) / car.track_rear_m
+    expected = [front / 2 - d_front, front / 2 + d_front, rear / 2 - d_rear, rear / 2 + d_rear]
+    state = np.zeros(N_STATE)
+    state[VX], state[AXF], state[AYF], state[PHI], state[PHID] = vx, ax, ay, phi, phid
+    loads = np.empty(4)
+    wheel_loads_n(c, state, loads)
+    np.testing.assert_allclose(loads, expected, rtol=1e-12)
+    assert car.roll_stiffness_front_fraction != 0.5  # the split is visible in the loads
+
+
 def test_steady_roll_angle_matches_roll_stiffness():
     """In steady cornering the roll angle is m_s h_s a_y / (K_phi - m_s g h_s)."""
     run = inputs("diff=open", "manoeuvre=skidpan", "manoeuvre.direction=1",
@@ -171,3 +210,8 @@ def test_sprung_geometry_is_consistent():
     assert c.cg_to_front_m == pytest.approx(0.4 * 2.65)
     assert 0.0 < c.sprung_height_above_axis_m < CAR.cg_height_m
     assert math.isclose(c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad, 250000.0)
+    # the front axle carries the configured share of the roll stiffness and damping
+    assert c.roll_stiffness_front_nmprad == pytest.approx(
+        CAR.roll_stiffness_front_fraction * CAR.roll_stiffness_nmprad, rel=1e-12)
+    assert c.roll_damping_rear_nmsprad == pytest.approx(
+        (1 - CAR.roll_stiffness_front_fraction) * CAR.roll_damping_nmsprad, rel=1e-12)

@@ -1,5 +1,9 @@
 """Regression guard on the calibrated defaults: the paper study's key results.
 
+Not a physics test: it pins this car's own outputs, so it catches a change of results, not a
+wrong equation (the tests one folder up check the physics independently, and
+tests/mutations.py leaves this folder out when it counts which tests catch a bug).
+
 Tolerances: the skid pan limits are the calibration targets (read from the reference CSV, the
 fit's inputs); they hold to 0.02 m/s^2, which covers the fit's residual (0.003), rounding the
 fitted values to three decimals (0.005) and the step error (< 0.001). The corner values are
