@@ -67,6 +67,10 @@ def test_pi_throttle_and_slip_saturation():
     # output limits: no wind-up beyond full or closed throttle
     assert throttle_update(10.0, 5.0, 0.01, 0.3, 0.3, 0.0, 4.0) == (1.0, 5.0)
     assert throttle_update(-10.0, -5.0, 0.01, 0.3, 0.3, 0.0, 4.0) == (0.0, -5.0)
+    # a demand beyond full throttle is clamped to 1 first, then cut by the saturation:
+    # raw 0.3 * 10 + 0.3 * 5 = 4.5 -> 1 -> 1 * (1 - 4 (1.1 - 1)) = 0.6
+    throttle, integral = throttle_update(10.0, 5.0, 0.01, 0.3, 0.3, 1.1, 4.0)
+    assert throttle == pytest.approx(0.6) and integral == 5.0
 
 
 def test_gear_choice():

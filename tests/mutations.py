@@ -1,0 +1,275 @@
+"""Mutation check: plant one plausible bug at a time in a scratch copy and see which tests fail.
+
+    python tests/mutations.py [--only NAME ...] [--jobs 2] [--out outputs/mutations]
+
+Not part of the test run (pytest collects ``test_*.py`` only). Each mutation replaces one
+exact snippet of the source (it must occur exactly once) in a scratch copy of the tracked
+files, runs the tests that could see it (the physics tests, or the store tests for a store
+bug; never ``tests/regression/``, which pins this car's own outputs) and lists the tests that
+failed. The list covers every equation of docs/equations.md and the kinds of bug of issue 13.
+A mutation no test catches is a gap in the tests. Writes ``report.md`` and ``report.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import NamedTuple
+
+ROOT = Path(__file__).resolve().parent.parent
+PHYSICS = ["tests/test_tyre.py", "tests/test_tir.py", "tests/test_differential.py",
+           "tests/test_properties.py", "tests/test_vehicle.py", "tests/test_driver.py",
+           "tests/test_path.py", "tests/test_simulate.py"]
+STORE = ["tests/test_pipeline.py", "tests/test_faults.py"]
+
+
+class Mutation(NamedTuple):
+    name: str
+    equation: str  # the docs/equations.md row (or issue 13 bug kind) it breaks
+    path: str
+    old: str
+    new: str
+    tests: tuple[str, ...] = tuple(PHYSICS)
+
+
+D, P, VC = ("lsd_core/differential.py", "lsd_core/differentials/plate.py",
+            "lsd_core/differentials/viscous.py")
+T, VE, DR, PA, S = ("lsd_core/tyre.py", "lsd_core/vehicle.py", "lsd_core/driver.py",
+                    "lsd_core/path.py", "lsd_core/simulate.py")
+MUTATIONS = [
+    # differentials
+    Mutation("mean radius 1/2", "Eqs. 1-2 friction radius", P,
+             "return (2.0 / 3.0) * (r_outer_m**3", "return 0.5 * (r_outer_m**3"),
+    Mutation("ramp friction sign", "Eq. 1 ramp thrust", P,
+             "return (c - ramp_friction * s) / (", "return (c + ramp_friction * s) / ("),
+    Mutation("ramp torque without Z_f", "Eq. 1 ramp locking torque", P,
+             "* mu_p * friction_faces * clutch_mean_radius_m(r_outer_m, r_inner_m))\n\n\ndef "
+             "plate_preload", "* mu_p * clutch_mean_radius_m(r_outer_m, r_inner_m))\n\n\ndef "
+             "plate_preload"),
+    Mutation("preload without A_p", "Eq. 2 preload locking torque", P,
+             "+ housing_friction * np.abs(t_d_nm))", "+ 0.0 * housing_friction * np.abs(t_d_nm))"),
+    Mutation("critical torque slope", "T_dd, T_dc", P,
+             "slope = ramp - housing_friction", "slope = ramp + housing_friction"),
+    Mutation("regions swapped", "Eqs. 1-2 regions", P,
+             "np.where(np.abs(t_d) < t_crit, preload, ramp)",
+             "np.where(np.abs(t_d) < t_crit, ramp, preload)"),
+    Mutation("drive and coast ramps swapped", "Eqs. 1-2 regions (drive/coast)", P,
+             "np.where(t_d >= 0.0, self.ramp_angle_drive_deg,\n"
+             "                                    self.ramp_angle_coast_deg)",
+             "np.where(t_d >= 0.0, self.ramp_angle_coast_deg,\n"
+             "                                    self.ramp_angle_drive_deg)"),
+    Mutation("plate friction not even", "Eq. 3", P,
+             "np.tanh(c_mu2_s_per_rad * np.abs(omega_d_radps))",
+             "np.tanh(c_mu2_s_per_rad * omega_d_radps)"),
+    Mutation("plate friction rpm unit", "Eq. 3 (rpm at the edge)", P,
+             "self.c_mu2_per_rpm * RPM_PER_RADPS", "self.c_mu2_per_rpm"),
+    Mutation("VC gap factor", "Eq. 4 Newtonian", VC,
+             "(r_outer_m**4 - r_inner_m**4) / (2.0 * gap_m))",
+             "(r_outer_m**4 - r_inner_m**4) / gap_m)"),
+    Mutation("VC radial integrand", "Eq. 4 shear thinning", VC,
+             "2.0 * math.pi * r**2 * nu * shear_rate", "2.0 * math.pi * r**3 * nu * shear_rate"),
+    Mutation("Cross model", "Cross (1965)", VC,
+             "nu_zero_m2ps / (1.0 + (np.abs(shear_rate_1ps)", "nu_zero_m2ps / (2.0 + (np.abs("
+             "shear_rate_1ps)"),
+    Mutation("VCP only its plate", "Eqs. 5-6", D,
+             "total = torque if total is None else total + torque",
+             "total = torque if total is None else total"),
+    Mutation("table interpolation", "look-up tables", D,
+             "((1.0 - fv) * t[i, j] + fv * t[i, j + 1])", "((1.0 - fv) * t[i, j] + fv * t[i, j])"),
+    Mutation("driveline inertia", "driveline", D,
+             "/ (j_input_kgm2\n                                                                "
+             "   + 2.0 * j_wheel_kgm2)", "/ (j_input_kgm2\n                                    "
+             "                               + j_wheel_kgm2)"),
+    Mutation("torque split sign", "torque split", D,
+             "return ((0.5 * (t_d_nm - t_bias_nm) + t_road_left_nm)",
+             "return ((0.5 * (t_d_nm + t_bias_nm) + t_road_left_nm)"),
+    Mutation("break-free threshold", "lock-up (break free)", D,
+             "        if abs(t_hold) > t_lock_nm:", "        if abs(t_hold) > 2.0 * t_lock_nm:"),
+    Mutation("no merge on sticking", "lock-up (stick at the mean)", D,
+             "        return STUCK, mean, mean", "        return STUCK, omega_left_radps, "
+             "omega_right_radps"),
+    # tyre
+    Mutation("Magic Formula E term", "Magic Formula sine", T,
+             "return d * math.sin(c * math.atan(bx - e * (bx - math.atan(bx))))",
+             "return d * math.sin(c * math.atan(bx - e * bx))"),
+    Mutation("Ex drive/brake asymmetry", "pure longitudinal Fx0", T,
+             "* (1.0 - p.PEX4 * _sgn(kappa_x))", "* (1.0 + p.PEX4 * _sgn(kappa_x))"),
+    Mutation("Kx load exponent", "pure longitudinal Fx0 (Kx)", T,
+             "* math.exp(p.PKX3 * dfz)", "* math.exp(0.0 * dfz)"),
+    Mutation("mu_y load sensitivity", "pure lateral Fy0 (mu_y)", T,
+             "muy = ((p.PDY1 + p.PDY2 * dfz)", "muy = ((p.PDY1 - p.PDY2 * dfz)"),
+    Mutation("MF 6.1 Ky shape", "pure lateral Fy0 (Ky, MF 6.1)", T,
+             "* math.sin(p.PKY4 * math.atan(", "* math.sin(0.9 * p.PKY4 * math.atan("),
+    Mutation("MF 5.2 Ky shape", "pure lateral Fy0 (Ky, MF 5.2)", T,
+             "ky = (p.PKY1 * fz0 * _sin_2atan(fz / (p.PKY2 * fz0))",
+             "ky = (p.PKY1 * fz0 * _sin_2atan(fz / (p.PKY2 * fz0 * 1.2))"),
+    Mutation("Gxa without its cosine", "combined slip Gxa (Bxa)", T,
+             "* _cos_atan(p.RBX2 * kappa) * p.LXAL", "* p.LXAL"),
+    Mutation("Gyk without its cosine", "combined slip Gyk (Byk)", T,
+             "* _cos_atan(p.RBY2 * (alpha_s - p.RBY3))", ""),
+    Mutation("SVyk kappa shape", "combined slip SVyk", T,
+             "math.sin(p.RVY5 * math.atan(p.RVY6 * kappa))",
+             "math.sin(p.RVY5 * math.atan(p.RVY6 * 0.5 * kappa))"),
+    Mutation("Mz equivalent slip without kappa", "aligning moment (equivalent slips)", T,
+             "ratio = (kx / ky_safe) ** 2 * kappa**2", "ratio = 0.0 * kappa**2"),
+    Mutation("Mz trail without cos(alpha)", "aligning moment (t)", T,
+             "* math.atan(bta - et * (bta - math.atan(bta)))) * cos_a",
+             "* math.atan(bta - et * (bta - math.atan(bta))))"),
+    Mutation("MF 6.1 camber", "camber per version", T,
+             "gs = math.sin(gamma)", "gs = 2.0 * math.sin(gamma)"),
+    Mutation("degressive friction scaling", "friction scaling (MF 6.1)", T,
+             "return (lmux, lmuy, a_mu * lmux / (1.0 + (a_mu - 1.0) * lmux),",
+             "return (lmux, lmuy, lmux * 1.0 / (1.0 + 0.0 * lmux),"),
+    Mutation("peak slip condition", "peak slip ratio", T,
+             "target = math.tan(math.pi / (2.0 * cx))", "target = math.tan(math.pi / (2.2 * cx))"),
+    Mutation("slip regularisation", "slip ratio and slip angle", T,
+             "vx_abs = max(abs(vcx_mps), vx_low_mps)", "vx_abs = abs(vcx_mps) + vx_low_mps"),
+    # vehicle
+    Mutation("roll without gravity term", "lateral-roll equations", VE,
+             "roll_moment = (ms * GRAVITY_MPS2 * hs - roll_stiffness) * phi",
+             "roll_moment = (0.0 * GRAVITY_MPS2 * hs - roll_stiffness) * phi"),
+    Mutation("yaw inertia", "yaw equation", VE,
+             "dstate[R] = sum_mz / c.yaw_inertia_kgm2", "dstate[R] = sum_mz / (1.2 * "
+             "c.yaw_inertia_kgm2)"),
+    Mutation("drag left out of the load transfer", "wheel loads (longitudinal)", VE,
+             "(c.mass_kg * state[AXF] + aero_drag_n(c, vx))", "(c.mass_kg * state[AXF])"),
+    Mutation("roll stiffness front and rear swapped", "wheel loads (roll split)", VE,
+             "roll_stiffness_front_nmprad=k_front * self.roll_stiffness_nmprad,\n"
+             "            roll_stiffness_rear_nmprad=(1.0 - k_front) * self.roll_stiffness_nmprad",
+             "roll_stiffness_front_nmprad=(1.0 - k_front) * self.roll_stiffness_nmprad,\n"
+             "            roll_stiffness_rear_nmprad=k_front * self.roll_stiffness_nmprad"),
+    Mutation("roll centre front uses rear", "wheel loads (roll centre)", VE,
+             "(ms_front * c.roll_centre_front_m", "(ms_front * c.roll_centre_rear_m"),
+    Mutation("engine coast torque lost", "engine torque", VE,
+             "return throttle * full + (1.0 - throttle) * coast",
+             "return throttle * full + (1.0 - throttle) * 0.0 * coast"),
+    Mutation("coast efficiency", "engine torque (driveline losses)", VE,
+             "else 1.0 / c.driveline_efficiency", "else c.driveline_efficiency"),
+    Mutation("drag left out of the body", "drag", VE,
+             "ax_cg = (sum_fx - aero_drag_n(c, vx)) / c.mass_kg", "ax_cg = sum_fx / c.mass_kg"),
+    Mutation("no rolling resistance", "rolling resistance", VE,
+             "return c.rolling_resistance_coefficient * max(fz_n, 0.0)",
+             "return 0.0 * max(fz_n, 0.0)"),
+    Mutation("tyre forces to body axes", "tyre forces to body axes", VE,
+             "fyb = fx * sin_d + fy * cos_d", "fyb = fy * cos_d"),
+    Mutation("wheel-centre velocity", "wheel-centre velocities", VE,
+             "vwx, vwy = vx - r * yi, vy + r * xi", "vwx, vwy = vx + r * yi, vy + r * xi"),
+    Mutation("steady roll start", "steady states (start)", VE,
+             "state[PHI] = ms_hs * state[AYF] / (roll_stiffness - ms_hs * GRAVITY_MPS2)",
+             "state[PHI] = ms_hs * state[AYF] / roll_stiffness"),
+    # driver
+    Mutation("heading error sign", "preview steering", DR,
+             "(heading_rad - path_heading_rad + math.pi)",
+             "(path_heading_rad - heading_rad + math.pi)"),
+    Mutation("saturation before the clamp", "PI throttle with slip saturation", DR,
+             "throttle = min(max(raw, 0.0), 1.0) * scale",
+             "throttle = min(max(raw * scale, 0.0), 1.0)"),
+    Mutation("saturation reads a rear wheel", "PI throttle (driven wheels)", S,
+             "aux[A_KAPPA + 1] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ + 1],",
+             "aux[A_KAPPA + 3] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ + 3],"),
+    Mutation("no anti-windup", "PI throttle (integrator holds)", DR,
+             "    if not (pushing_up or pushing_down):", "    if True:"),
+    Mutation("upshift late", "gear choice", DR,
+             "driven_wheel_speed_radps * overall_ratios[gear] > upshift_radps:",
+             "driven_wheel_speed_radps * overall_ratios[gear] > 1.2 * upshift_radps:"),
+    # path and simulator
+    Mutation("lateral error sign on arcs", "path projection", PA,
+             "lateral = (abs(inv) - math.hypot(dx, dy))", "lateral = (math.hypot(dx, dy) - "
+             "abs(inv))"),
+    Mutation("arc geometry", "path: chained straights and arcs", PA,
+             "y0 - inv * (math.cos(heading) - math.cos(heading0))",
+             "y0 + inv * (math.cos(heading) - math.cos(heading0))"),
+    Mutation("RK4 weights", "RK4", S,
+             "(k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])", "(k1[i] + 2.0 * k2[i] + k3[i] + "
+             "2.0 * k4[i])"),
+    Mutation("finish time not interpolated", "manoeuvre time", S,
+             "finish_time = t_prev + dt * (total_length - s_prev) / (s - s_prev)",
+             "finish_time = t_prev + dt"),
+    # store
+    Mutation("cache check skips the checksum", "store: cache hit", "pipeline/jobs.py",
+             "storage.verified_provenance(run_dir) is not None",
+             "(run_dir / storage.PROVENANCE).is_file()", tuple(STORE)),
+    Mutation("corrupt run not moved aside", "store: recovery", "pipeline/storage.py",
+             "        os.rename(run_dir, aside / run_id)", "        shutil.rmtree(aside)",
+             tuple(STORE)),
+    Mutation("run id ignores the solver", "store: run identity", "pipeline/identity.py",
+             "for group in build.PHYSICS_GROUPS}", "for group in build.PHYSICS_GROUPS[:-1]}",
+             tuple(STORE)),
+]
+
+
+def scratch_copy() -> Path:
+    """A scratch copy of the tracked files (with the working tree's contents)."""
+    target = Path(tempfile.mkdtemp(prefix="lsd-mutations-"))
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                           check=True).stdout.split()
+    for name in files:
+        (target / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / name, target / name)
+    return target
+
+
+def run_one(mutation: Mutation) -> dict:
+    """Apply ``mutation`` in its own scratch copy, run its tests, return what failed."""
+    copy = scratch_copy()
+    try:
+        path = copy / mutation.path
+        text = path.read_text()
+        count = text.count(mutation.old)
+        if count != 1:
+            return {**mutation._asdict(), "caught_by": [], "error": f"snippet found {count}x"}
+        path.write_text(text.replace(mutation.old, mutation.new))
+        env = {**os.environ, "PYTHONPATH": str(copy), "NUMBA_CACHE_DIR": str(copy / ".numba")}
+        start = time.perf_counter()
+        done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                               "-o", "addopts=", "-rf", *mutation.tests], cwd=copy, env=env,
+                              capture_output=True, text=True, timeout=1800)
+        failed = sorted(set(re.findall(r"^FAILED (\S+?)(?: - |$)", done.stdout, re.M)))
+        errors = re.findall(r"^ERROR (\S+)", done.stdout, re.M)
+        return {**mutation._asdict(), "caught_by": failed + errors, "error": "",
+                "seconds": round(time.perf_counter() - start, 1)}
+    finally:
+        shutil.rmtree(copy, ignore_errors=True)
+
+
+def report(results: list[dict]) -> str:
+    lines = ["| mutation | breaks | file | caught by |", "| --- | --- | --- | --- |"]
+    for r in results:
+        caught = r["error"] or (", ".join(t.split("/")[-1] for t in r["caught_by"][:4])
+                                + (f" (+{len(r['caught_by']) - 4} more)"
+                                   if len(r["caught_by"]) > 4 else "")) or "**NOTHING**"
+        lines.append(f"| {r['name']} | {r['equation']} | {r['path']} | {caught} |")
+    missed = [r["name"] for r in results if not r["caught_by"]]
+    lines.append(f"\n{len(results) - len(missed)} of {len(results)} mutations caught"
+                 + (f"; missed: {', '.join(missed)}" if missed else ""))
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="*", help="run only these mutations (by name)")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=ROOT / "outputs" / "mutations")
+    args = parser.parse_args()
+    chosen = [m for m in MUTATIONS if not args.only or m.name in args.only]
+    with ThreadPoolExecutor(args.jobs) as pool:
+        results = list(pool.map(run_one, chosen))
+    text = report(results)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "report.md").write_text(text + "\n")
+    (args.out / "report.json").write_text(json.dumps(results, indent=1) + "\n")
+    print(text)
+    sys.exit(1 if any(not r["caught_by"] for r in results) else 0)
+
+
+if __name__ == "__main__":
+    main()
