@@ -1,15 +1,19 @@
-"""Calibrate a small, named set of physical parameters to target skid pan limits.
+"""Calibrate a small, named set of physical parameters: system identification on named targets.
 
-``python -m pipeline.calibrate [--param KEY:LO:HI ...] [--targets CSV] [--write] [OVERRIDE ...]``
+``python -m pipeline.calibrate [--param KEY:LO:HI ...] [--targets CSV ...] [--train SET ...]
+[--write] [OVERRIDE ...]``
 
-The targets (lateral acceleration limit per differential) are read from a CSV, by default
-the paper's skid pan limits in ``pipeline/reference/paper_skidpan.csv``; they are inputs of the
-fit, never outputs. Each residual is a simulated skid pan limit minus its target, solved with
+The targets are read from CSVs, by default the paper's skid pan limits
+(``pipeline/reference/paper_skidpan.csv``) and Table 1 (``paper_table1.csv``); they are inputs
+of the fit, never outputs. ``--train`` names the training set (default: the skid pan limits and
+Table 1's 28 m/s row: ``skidpan corner@28``); every other target is held out, simulated with
+the fitted values and reported separately. Each training residual is (simulated - target) /
+tolerance, the acceptance band of the target's kind (:data:`TOLERANCES`), solved with
 ``scipy.optimize.least_squares`` (bounded trust region). The fitted values are rounded to the
-precision written to the config, simulated again, and stored with their residuals in
-``--out`` (``calibration.json`` and ``evaluations.parquet``). The config change is printed as a
-unified diff; ``--write`` applies it to the option files in ``conf/`` (review it with
-``git diff``): nothing is overwritten silently.
+precision written to the config, simulated again, and stored with every evaluation in ``--out``
+(``calibration.json`` and ``evaluations.parquet``). The config change is printed as a unified
+diff; ``--write`` applies it to the option files in ``conf/`` (review it with ``git diff``):
+nothing is overwritten silently.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import argparse
 import csv
 import difflib
 import json
+import math
 import re
 import sys
 from dataclasses import asdict, dataclass
@@ -30,12 +35,20 @@ from scipy.optimize import least_squares
 from pipeline import storage
 from pipeline.build import CONF_DIR, build_inputs, compose_config
 
-REFERENCE = Path(__file__).resolve().parent / "reference" / "paper_skidpan.csv"
+REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
+REFERENCE = REFERENCE_DIR / "paper_skidpan.csv"
+REFERENCES = (REFERENCE, REFERENCE_DIR / "paper_table1.csv")
+#: Default training set: the skid pan limits and Table 1's 28 m/s row.
+DEFAULT_TRAIN = ("skidpan", "corner@28")
 #: Default fitted parameters: the tyre's lateral friction scaling (grip level, which sets the
 #: locked limit) and the front share of the roll stiffness (front lateral load transfer, which
 #: sets when the open differential's inner front tyre runs out of traction).
 DEFAULT_PARAMS = ("tyre.scaling.LMUY:1.2:2.0", "vehicle.roll_stiffness_front_fraction:0.25:0.75")
 DIGITS = 3  # decimals written to the config
+#: Residual scale of each metric: the acceptance band of a reproduced cell (issue 14: Table 1
+#: within 0.010 s and 0.15 m/s^2, skid pan limits within 0.1 m/s^2).
+TOLERANCES = {"manoeuvre_time_s": 0.010, "peak_lateral_acceleration_mps2": 0.15,
+              "lateral_acceleration_limit_mps2": 0.1}
 
 
 @dataclass(frozen=True)
@@ -58,44 +71,81 @@ class Parameter:
 
 
 @dataclass(frozen=True)
+class Target:
+    """One number to reproduce: a summary ``metric`` of one run (manoeuvre, diff, speed)."""
+
+    manoeuvre: str
+    diff: str
+    speed_mps: float  # NaN for the skid pan
+    metric: str
+    value: float
+
+    @property
+    def run(self) -> tuple[str, ...]:
+        """The overrides of the run that gives this number."""
+        speed = () if math.isnan(self.speed_mps) else (f"manoeuvre.speed_mps={self.speed_mps}",)
+        return (f"manoeuvre={self.manoeuvre}", f"diff={self.diff}", *speed)
+
+    @property
+    def label(self) -> str:
+        speed = "" if math.isnan(self.speed_mps) else f" {self.speed_mps:g} m/s"
+        return f"{self.manoeuvre}{speed} {self.diff} {self.metric}"
+
+    def in_set(self, spec: str) -> bool:
+        """Whether this target is in a ``--train`` set (``MANOEUVRE`` or ``MANOEUVRE@SPEED``)."""
+        manoeuvre, _, speed = spec.partition("@")
+        return manoeuvre == self.manoeuvre and (not speed or float(speed) == self.speed_mps)
+
+
+@dataclass(frozen=True)
 class Calibration:
     keys: list[str]
     start: list[float]
     fitted: list[float]
-    targets: dict[str, float]
-    limits_mps2: dict[str, float]
-    residuals_mps2: dict[str, float]
+    training: list[dict]  # label, target, simulated, residual, tolerance, within
+    held_out: list[dict]
     evaluations: int  # parameter sets simulated (finite-difference steps and the final check)
     optimizer_status: str
 
 
-def read_targets(path: Path) -> dict[str, float]:
-    """``diff -> lateral_acceleration_limit_mps2`` from a CSV (``#`` lines are comments)."""
+def read_targets(path: Path) -> list[Target]:
+    """The targets of a CSV (``#`` lines are comments): skid pan limits (``diff,
+    lateral_acceleration_limit_mps2``) or a Table 1 (``metric,speed_mps,<diff>...``, corner)."""
     with open(path, newline="") as handle:
-        rows = csv.DictReader(line for line in handle if not line.startswith("#"))
-        return {row["diff"]: float(row["lateral_acceleration_limit_mps2"]) for row in rows}
+        rows = list(csv.DictReader(line for line in handle if not line.startswith("#")))
+    if rows and "lateral_acceleration_limit_mps2" in rows[0]:
+        return [Target("skidpan", row["diff"], math.nan, "lateral_acceleration_limit_mps2",
+                       float(row["lateral_acceleration_limit_mps2"])) for row in rows]
+    if rows and {"metric", "speed_mps"} <= set(rows[0]):
+        return [Target("corner", diff, float(row["speed_mps"]), row["metric"], float(value))
+                for row in rows for diff, value in row.items()
+                if diff not in ("metric", "speed_mps")]
+    raise ValueError(f"--targets {path}: needs the columns diff,lateral_acceleration_limit_mps2 "
+                     "or metric,speed_mps,<diff>...")
 
 
-def skidpan_limit_mps2(base: DictConfig, values: dict[str, float]) -> float:
-    """The simulated skid pan limit of ``base`` with ``values`` set.
+def simulated_summary(base: DictConfig, values: dict[str, float]) -> dict[str, float]:
+    """The summary numbers of the run ``base`` with ``values`` set.
 
-    A failed run (no limit to fit) is a ValueError naming the values and the reason.
+    A failed run (nothing to fit) is a ValueError naming the run, the values and the reason.
     """
     cfg = base.copy()
     for key, value in values.items():
         OmegaConf.update(cfg, key, float(value), merge=False)
     summary = build_inputs(cfg).simulate().summary
     if summary.status != "ok":
-        raise ValueError(f"skid pan ({cfg.diff.kind}) failed at {values}: {summary.error}; "
-                         "narrow the --param bounds")
-    return summary.lateral_acceleration_limit_mps2
+        raise ValueError(f"{cfg.manoeuvre.kind} ({cfg.diff.kind}) failed at {values}: "
+                         f"{summary.error}; narrow the --param bounds")
+    return asdict(summary)
 
 
-def calibrate(params: list[Parameter], targets: dict[str, float],
+def calibrate(params: list[Parameter], targets: list[Target], train: tuple[str, ...],
               overrides: tuple[str, ...] = ()) -> tuple[Calibration, list[dict]]:
-    """Fit ``params`` so each differential's skid pan limit meets its target."""
-    bases = {diff: compose_config("manoeuvre=skidpan", f"diff={diff}", *overrides)
-             for diff in targets}
+    """Fit ``params`` to the targets in the ``train`` sets; report the others as held out."""
+    training = [t for t in targets if any(t.in_set(spec) for spec in train)]
+    if not training:
+        raise ValueError(f"--train {' '.join(train)}: selects none of the targets")
+    bases = {t.run: compose_config(*t.run, *overrides) for t in targets}
     keys = [p.key for p in params]
     start = []
     for key in keys:
@@ -110,29 +160,31 @@ def calibrate(params: list[Parameter], targets: dict[str, float],
                              f"{p.upper} (--param)")
     rows: list[dict] = []
 
-    def limits(x: np.ndarray) -> dict[str, float]:
+    def simulate(x, chosen: list[Target]) -> list[dict]:
         values = dict(zip(keys, x, strict=True))
-        out = {}
-        for diff, base in bases.items():
-            out[diff] = skidpan_limit_mps2(base, values)
-            rows.append({"evaluation": len(rows) // len(bases), "diff": diff, **values,
-                         "lateral_acceleration_limit_mps2": out[diff]})
+        runs = {t.run: simulated_summary(bases[t.run], values) for t in chosen}
+        evaluation = 1 + max((r["evaluation"] for r in rows), default=-1)
+        out = []
+        for t in chosen:
+            got = runs[t.run][t.metric]
+            residual = got - t.value
+            out.append({"label": t.label, "target": t.value, "simulated": got,
+                        "residual": residual, "tolerance": TOLERANCES[t.metric],
+                        "within": abs(residual) <= TOLERANCES[t.metric]})
+            rows.append({"evaluation": evaluation, "target": t.label, **values,
+                         "simulated": got})
         return out
 
-    def residuals(x: np.ndarray) -> np.ndarray:
-        got = limits(x)
-        return np.array([got[d] - targets[d] for d in targets])
-
-    fit = least_squares(residuals, np.array(start), bounds=([p.lower for p in params],
-                                                           [p.upper for p in params]),
-                        diff_step=1e-2, x_scale=[p.upper - p.lower for p in params],
-                        xtol=1e-4, ftol=1e-4)
+    fit = least_squares(
+        lambda x: np.array([r["residual"] / r["tolerance"] for r in simulate(x, training)]),
+        np.array(start), bounds=([p.lower for p in params], [p.upper for p in params]),
+        diff_step=1e-2, x_scale=[p.upper - p.lower for p in params], xtol=1e-4, ftol=1e-4)
     fitted = [round(float(x), DIGITS) for x in fit.x]
-    final = limits(np.array(fitted))
-    return Calibration(keys=keys, start=start, fitted=fitted, targets=targets,
-                       limits_mps2=final,
-                       residuals_mps2={d: final[d] - targets[d] for d in targets},
-                       evaluations=len(rows) // len(bases), optimizer_status=fit.message), rows
+    held_out = [t for t in targets if t not in training]
+    final = simulate(fitted, training + held_out)  # the rounded values, every target
+    return Calibration(keys=keys, start=start, fitted=fitted, training=final[:len(training)],
+                       held_out=final[len(training):],
+                       evaluations=1 + rows[-1]["evaluation"], optimizer_status=fit.message), rows
 
 
 def option_file(cfg: DictConfig, key: str) -> Path:
@@ -177,21 +229,33 @@ def config_diff(calibration: Calibration, write: bool) -> str:
     return "".join(diff)
 
 
+def _table(title: str, results: list[dict]) -> str:
+    within = sum(r["within"] for r in results)
+    lines = [f"{title}: {within} of {len(results)} within tolerance"]
+    lines += [f"  {r['label']:58} {r['simulated']:9.3f} (target {r['target']:.3f}, "
+              f"{r['residual']:+.3f}{'' if r['within'] else ', outside'})" for r in results]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("overrides", nargs="*", help="config overrides, e.g. vehicle.mass_kg=1200")
     parser.add_argument("--param", action="append", default=None,
                         help="KEY:LO:HI to fit (repeat); default "
                              + " ".join(DEFAULT_PARAMS))
-    parser.add_argument("--targets", type=Path, default=REFERENCE,
-                        help="CSV with diff,lateral_acceleration_limit_mps2")
+    parser.add_argument("--targets", type=Path, action="append", default=None,
+                        help="CSV of skid pan limits or a Table 1 (repeat); default the paper's")
+    parser.add_argument("--train", nargs="+", default=list(DEFAULT_TRAIN),
+                        help="training sets, MANOEUVRE or MANOEUVRE@SPEED; default "
+                             + " ".join(DEFAULT_TRAIN))
     parser.add_argument("--out", type=Path, default=Path("outputs/calibration"))
     parser.add_argument("--write", action="store_true",
                         help="apply the printed diff to conf/ (review it with git diff)")
     args = parser.parse_args(argv)
     try:
         params = [Parameter.parse(p) for p in (args.param or DEFAULT_PARAMS)]
-        calibration, rows = calibrate(params, read_targets(args.targets),
+        targets = [t for path in (args.targets or REFERENCES) for t in read_targets(path)]
+        calibration, rows = calibrate(params, targets, tuple(args.train),
                                       tuple(args.overrides))
     except ValueError as err:
         sys.exit(f"error: {err}")
@@ -200,9 +264,9 @@ def main(argv: list[str] | None = None) -> None:
     storage.write_json(asdict(calibration), args.out / "calibration.json")
     for key, x0, x in zip(calibration.keys, calibration.start, calibration.fitted, strict=True):
         print(f"{key}: {x0:g} -> {x:.{DIGITS}f}")
-    for diff, target in calibration.targets.items():
-        print(f"skid pan limit {diff}: {calibration.limits_mps2[diff]:.3f} m/s^2 "
-              f"(target {target:.3f}, residual {calibration.residuals_mps2[diff]:+.3f})")
+    print(_table("training set", calibration.training))
+    if calibration.held_out:
+        print(_table("held out", calibration.held_out))
     print(f"{calibration.evaluations} evaluations: {calibration.optimizer_status}")
     print(json.dumps({"stored": str(args.out / "calibration.json")}))
     print(config_diff(calibration, args.write) or "config already at the fitted values")

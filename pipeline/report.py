@@ -337,7 +337,9 @@ def fig_corner(study: Study, out: Path, speed: float, name: str) -> list[Path]:
 
 
 def fig_saturation(study: Study, out: Path, speed: float, name: str) -> list[Path]:
-    """Figs. 9/11: front tyre force saturation (force / its friction limit), open and VCP."""
+    """Figs. 9/11: front tyre force saturation, open and VCP: each force over its pure-slip
+    limit (mu Fz at the current load), and their combination, sqrt((Fx/Fx,peak)^2 +
+    (Fy/Fy,peak)^2), the use of the friction ellipse (1 = the tyre gives all it can)."""
     plt = _pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True, sharex=True,
                              sharey=True)
@@ -355,9 +357,12 @@ def fig_saturation(study: Study, out: Path, speed: float, name: str) -> list[Pat
             ax.plot(ts["time_s"], lat, color=DIFF_COLOURS[kind], label="lateral |Fy| / Fy,peak")
             ax.plot(ts["time_s"], lon, "--", color=DIFF_COLOURS[kind],
                     label="longitudinal |Fx| / Fx,peak")
+            # combined-slip use: the force's place on the friction ellipse with these axes
+            ax.plot(ts["time_s"], np.hypot(lat, lon), color="0.15", lw=1.2,
+                    label="combined: friction ellipse use")
             ax.axhline(1.0, color="0.3", lw=0.8)
             ax.set(title=f"({'abcd'[2 * r + c]}) {wheel.upper()} tyre, {kind}",
-                   ylabel="force / friction limit", ylim=(0, 1.2))
+                   ylabel="force / friction limit", ylim=(0, 1.3))
             ax.legend(fontsize=7, loc="upper left")
     for ax in axes[1]:
         ax.set_xlabel("time (s)")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -30,17 +31,37 @@ def test_edited_text_replaces_only_the_value():
         calibrate.edited_text(text, "tyre.scaling.LMUZ", 1.0, Path("slick.yaml"))
 
 
-def test_targets_are_read_from_the_reference_csv(tmp_path):
+def test_targets_are_read_from_the_reference_csvs(tmp_path):
     path = tmp_path / "t.csv"
     path.write_text("# comment\ndiff,lateral_acceleration_limit_mps2\nopen,14.0\nvc,15.5\n")
-    assert calibrate.read_targets(path) == {"open": 14.0, "vc": 15.5}
-    assert set(calibrate.read_targets(calibrate.REFERENCE)) == {"open", "locked"}
+    targets = calibrate.read_targets(path)
+    assert {t.diff: t.value for t in targets} == {"open": 14.0, "vc": 15.5}
+    assert {t.manoeuvre for t in targets} == {"skidpan"}
+    assert {t.diff for t in calibrate.read_targets(calibrate.REFERENCE)} == {"open", "locked"}
+    table1 = calibrate.read_targets(calibrate.REFERENCES[1])
+    assert len(table1) == 30 and {t.speed_mps for t in table1} == {15.0, 27.5, 28.0}
+    cell = next(t for t in table1 if t.diff == "vcp" and t.speed_mps == 28.0
+                and t.metric == "manoeuvre_time_s")
+    assert cell.run == ("manoeuvre=corner", "diff=vcp", "manoeuvre.speed_mps=28.0")
+    assert cell.in_set("corner@28") and not cell.in_set("corner@27.5")
+    assert not cell.in_set("skidpan")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match=r"--targets .*bad.csv: needs the columns"):
+        calibrate.read_targets(bad)
+
+
+OPEN_LIMIT = calibrate.Target("skidpan", "open", math.nan, "lateral_acceleration_limit_mps2",
+                              14.0)
 
 
 def test_start_outside_the_bounds_is_one_clear_error():
     with pytest.raises(ValueError, match=r"tyre.scaling.LMUY=.*must be between 3.0 and 4.0"):
         calibrate.calibrate([calibrate.Parameter("tyre.scaling.LMUY", 3.0, 4.0)],
-                            {"open": 14.0})
+                            [OPEN_LIMIT], ("skidpan",))
+    with pytest.raises(ValueError, match=r"--train corner@28: selects none of the targets"):
+        calibrate.calibrate([calibrate.Parameter("tyre.scaling.LMUY", 1.0, 2.0)],
+                            [OPEN_LIMIT], ("corner@28",))
 
 
 def test_a_key_missing_from_the_config_is_one_clear_error():
@@ -48,34 +69,40 @@ def test_a_key_missing_from_the_config_is_one_clear_error():
                                          r"composed config \(None\); set a start value, e.g. "
                                          r"with the override \+tyre.scaling.LYKA=1.0"):
         calibrate.calibrate([calibrate.Parameter("tyre.scaling.LYKA", 0.5, 2.0)],
-                            {"open": 14.0})
+                            [OPEN_LIMIT], ("skidpan",))
 
 
 def test_round_trip_recovers_the_parameters_that_made_the_targets():
-    """Targets simulated at known values; the fit from the defaults must find those values."""
-    targets = {d: calibrate.skidpan_limit_mps2(
-        compose_config("manoeuvre=skidpan", f"diff={d}"), ROUND_TRIP)
-        for d in ("open", "locked")}
+    """Targets simulated at known values; the fit from the defaults must find those values.
+    A corner target is held out: it is reported with the fitted values, not fitted."""
+    made = {d: calibrate.simulated_summary(compose_config("manoeuvre=skidpan", f"diff={d}"),
+                                           ROUND_TRIP)["lateral_acceleration_limit_mps2"]
+            for d in ("open", "locked")}
+    targets = [calibrate.Target("skidpan", d, math.nan, "lateral_acceleration_limit_mps2", v)
+               for d, v in made.items()]
+    held = calibrate.Target("corner", "open", 15.0, "manoeuvre_time_s", 13.24)
     params = [calibrate.Parameter.parse(p) for p in calibrate.DEFAULT_PARAMS]
-    result, rows = calibrate.calibrate(params, targets)
+    result, rows = calibrate.calibrate(params, [*targets, held], ("skidpan",))
     for key, value in zip(result.keys, result.fitted, strict=True):
         assert value == pytest.approx(ROUND_TRIP[key], abs=0.005), key
-    assert all(abs(r) < 0.02 for r in result.residuals_mps2.values())
-    assert {row["diff"] for row in rows} == {"open", "locked"}
-    assert len(rows) == 2 * (rows[-1]["evaluation"] + 1) == 2 * result.evaluations
+    assert all(abs(r["residual"]) < 0.02 and r["within"] for r in result.training)
+    assert [r["label"] for r in result.held_out] == [held.label]
+    assert result.held_out[0]["simulated"] == pytest.approx(13.23, abs=0.02)
+    assert {row["target"] for row in rows} >= {t.label for t in targets}
+    assert rows[-1]["evaluation"] + 1 == result.evaluations
 
 
 def test_a_failed_skidpan_is_one_clear_error():
     base = compose_config("manoeuvre=skidpan", "diff=open")
-    with pytest.raises(ValueError, match=r"skid pan \(open\) failed at .*narrow the --param"):
-        calibrate.skidpan_limit_mps2(base, {"manoeuvre.laps": 0.5})  # circle ends first
+    with pytest.raises(ValueError, match=r"skidpan \(open\) failed at .*narrow the --param"):
+        calibrate.simulated_summary(base, {"manoeuvre.laps": 0.5})  # circle ends first
 
 
 def test_config_diff_names_the_files_and_changes_nothing_without_write():
     before = (CONF_DIR / "tyre" / "slick.yaml").read_text()
     result = calibrate.Calibration(
-        keys=["tyre.scaling.LMUY"], start=[1.0], fitted=[1.234], targets={}, limits_mps2={},
-        residuals_mps2={}, evaluations=0, optimizer_status="")
+        keys=["tyre.scaling.LMUY"], start=[1.0], fitted=[1.234], training=[], held_out=[],
+        evaluations=0, optimizer_status="")
     diff = calibrate.config_diff(result, write=False)
     assert "b/conf/tyre/slick.yaml" in diff and "+  LMUY: 1.234  # [CAL]" in diff
     assert (CONF_DIR / "tyre" / "slick.yaml").read_text() == before

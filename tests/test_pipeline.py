@@ -242,6 +242,10 @@ def test_run_id_follows_physics_not_paths():
     other = compose_config("diff.preload_n=1500")
     ids = [run_id(physics_config(c)) for c in (base, same, other)]
     assert ids[0] == ids[1] != ids[2]
+    # every physics group counts, the solver and the driver too
+    for override in ("solver.dt_s=0.002", "driver.speed_kp_per_mps=0.4",
+                     "tyre.scaling.LMUX=1.1", "manoeuvre.radius_m=51", "vehicle.mass_kg=1151"):
+        assert run_id(physics_config(compose_config(override))) != ids[0], override
     assert len(ids[0]) == 16
 
 

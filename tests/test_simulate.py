@@ -10,10 +10,21 @@ import pytest
 from helpers import inputs
 
 from lsd_core.channels import NAMES as CHANNELS
+from lsd_core.differential import STUCK
 from lsd_core.differentials import KINDS
 from lsd_core.params import ParameterError
-from lsd_core.simulate import SolverParams
+from lsd_core.simulate import SolverParams, Workspace, _rk4_step
 from lsd_core.units import GRAVITY_MPS2
+from lsd_core.vehicle import (
+    N_AUX,
+    N_STATE,
+    STEER,
+    VY,
+    Commands,
+    R,
+    derivatives,
+    steady_straight_state,
+)
 from pipeline.build import manoeuvre_from_config
 
 PATH_LENGTH_M = 120.0 + 25.0 * math.pi
@@ -140,12 +151,13 @@ def test_every_other_failure_reason(overrides, reason):
     assert run.summary.end_time_s < inputs("diff=open", *overrides).manoeuvre.time_limit_s
 
 
-def test_slip_saturation_holds_the_driven_wheels_near_their_peak():
-    """A low-grip launch in a straight line (a 2 km circle) with a 1 g speed request: both
-    driven wheels (locked together) pass the slip ratio of their peak drive force, and the
-    saturated throttle ([PAPER] Sec. 3) keeps them within 10 % of it instead of spinning up;
-    while saturated the throttle is below 1."""
-    launch = inputs("diff=locked", "manoeuvre=skidpan", "manoeuvre.radius_m=2000",
+@pytest.mark.parametrize("diff", ["locked", "open"])
+def test_slip_saturation_holds_the_driven_wheels_near_their_peak(diff):
+    """A low-grip launch in a straight line (a 2 km right-hand circle) with a 1 g speed
+    request: the driven wheels (locked: both; open: the inner, right one) pass the slip ratio
+    of their peak drive force, and the saturated throttle ([PAPER] Sec. 3) keeps them within
+    10 % of it instead of spinning up; while saturated the throttle is below 1."""
+    launch = inputs(f"diff={diff}", "manoeuvre=skidpan", "manoeuvre.radius_m=2000",
                     "manoeuvre.laps=0.05", "manoeuvre.initial_speed_mps=8",
                     "manoeuvre.hold_time_s=0.5", "manoeuvre.acceleration_request_g=1.0",
                     "manoeuvre.speed_shortfall_mps=50", "manoeuvre.time_limit_s=4",
@@ -216,3 +228,43 @@ def test_manoeuvre_fields_follow_the_kind(overrides, message):
     pan = {"kind": "skidpan", **asdict(inputs("manoeuvre=skidpan").manoeuvre)}
     with pytest.raises(ParameterError, match=r"manoeuvre.speed_mps=20.0: not a parameter of"):
         manoeuvre_from_config({**pan, "speed_mps": 20.0})
+
+
+def test_one_integration_step_is_classical_rk4():
+    """The step is RK4 (Butcher tableau 0, 1/2, 1/2, 1; weights 1/6, 1/3, 1/3, 1/6) with the
+    driver's commands and the lock mode held: rebuilt here from the derivative function."""
+    run_in = inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
+    car = run_in.vehicle.constants(run_in.tyre.unloaded_radius_m, run_in.tyre.vx_low_mps,
+                                   run_in.driver.steer_time_constant_s)
+    state, _ = steady_straight_state(car, run_in.tyre, 27.5, car.overall_ratios[3])
+    state[VY], state[R], state[STEER] = -0.3, 0.2, 0.04
+    tyre, diff, dt = run_in.tyre.coefficients, run_in.diff.model(), 0.0025
+    commands = Commands(0.05, 0.8, car.overall_ratios[3])
+
+    def f(x):
+        dx, aux = np.empty(N_STATE), np.empty(N_AUX)
+        derivatives(car, tyre, diff, x, commands, STUCK, dx, aux)
+        return dx
+
+    k1 = f(state)
+    k2 = f(state + 0.5 * dt * k1)
+    k3 = f(state + 0.5 * dt * k2)
+    k4 = f(state + dt * k3)
+    expected = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    work = Workspace(k1.copy(), *(np.empty(N_STATE) for _ in range(4)), np.empty(N_AUX),
+                     np.empty(N_AUX))
+    stepped = state.copy()
+    _rk4_step(car, tyre, diff, stepped, commands, STUCK, dt, work)
+    np.testing.assert_allclose(stepped, expected, rtol=1e-13, atol=1e-13)
+    assert np.max(np.abs(k4 - k1)) > 1e-3  # the stages differ: the weights matter
+
+
+def test_manoeuvre_time_is_interpolated_at_the_path_end():
+    """The run finishes between two steps: the time at which the distance reaches the path
+    length, by linear extrapolation from the last logged samples (constant speed over 10 ms
+    to a few micrometres), not the step time."""
+    run = corner("open", 27.5)
+    t, s = run.channels["time_s"], run.channels["distance_m"]
+    speed = (s[-1] - s[-2]) / (t[-1] - t[-2])
+    expected = t[-1] + (PATH_LENGTH_M - s[-1]) / speed
+    assert run.summary.manoeuvre_time_s == pytest.approx(expected, abs=2e-5)

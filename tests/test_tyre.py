@@ -68,6 +68,26 @@ def test_book_mf61_pure_lateral_by_hand(book):
     assert book.forces(4000.0, 0.0, 0.05).fy == pytest.approx(expected, rel=1e-12)
 
 
+def test_book_mf61_camber_and_degressive_friction_by_hand(book):
+    """Pure lateral force at Fz = FNOMIN, alpha = 0.05, gamma = 0.05 rad and LMUY = 0.5, by
+    hand from [P12] 4.E19-4.E30 (MF 6.1: gamma* = sin(gamma); camber stiffness Kyg0 = Fz PKY6,
+    SVyg = Fz PVY3 gamma*, SHy = PHY1 + (Kyg0 gamma* - SVyg) / Ky) and 4.E7-4.E8 (LMUY* = 0.5 on
+    the peak, LMUY' = 10 LMUY* / (1 + 9 LMUY*) on the vertical shift)."""
+    fz, alpha, gamma, lmuy = 4000.0, 0.05, 0.05, 0.5
+    gs = math.sin(gamma)
+    lmuy_prime = 10.0 * lmuy / (1.0 + 9.0 * lmuy)
+    dy = -0.99 * (1.0 + 11.23 * gs**2) * lmuy * fz  # PDY1 (1 - PDY3 gamma*^2) LMUY*
+    ky = -14.95 * fz * (1.0 + 0.028 * abs(gs)) * math.sin(2.0 * math.atan(1.0 / 2.13))
+    svy_g = fz * -0.532 * gs * lmuy_prime
+    svy = fz * 0.045 * lmuy_prime + svy_g
+    shy = 0.003 + (fz * -0.92 * gs - svy_g) / ky
+    alpha_y = math.tan(alpha) + shy
+    ey = -1.003 * (1.0 - (-0.083 - 4.787 * gs) * math.copysign(1.0, alpha_y))
+    expected = mf(alpha_y, ky / (1.193 * dy), 1.193, dy, ey) + svy
+    tyre = book.scaled(LMUY=lmuy)
+    assert float(tyre.forces(fz, 0.0, alpha, gamma).fy) == pytest.approx(expected, rel=1e-12)
+
+
 def test_book_mf61_aligning_moment_by_hand(book):
     # Fz = 4000 N (dfz = 0), alpha = 0.05, kappa = 0, gamma = 0: the equivalent slips are the
     # plain ones. Pneumatic trail: SHt = QHZ1 = 0.007, alpha_t = tan(0.05) + 0.007,

@@ -10,16 +10,32 @@ import pytest
 from helpers import inputs
 from scipy.integrate import solve_ivp
 
+from lsd_core.differential import STUCK
 from lsd_core.params import ParameterError
 from lsd_core.units import GRAVITY_MPS2
 from lsd_core.vehicle import (
+    A_FX,
+    A_FY,
+    A_FZ,
+    A_MTOTAL,
     AXF,
     AYF,
+    N_AUX,
     N_STATE,
     PHI,
     PHID,
+    PSI,
+    STEER,
     VX,
+    VY,
+    W_FL,
+    Commands,
+    R,
+    case_torque_nm,
+    derivatives,
     engine_torque_nm,
+    steady_straight_state,
+    steady_turn_state,
     wheel_loads_n,
 )
 
@@ -215,3 +231,64 @@ def test_sprung_geometry_is_consistent():
         CAR.roll_stiffness_front_fraction * CAR.roll_stiffness_nmprad, rel=1e-12)
     assert c.roll_damping_rear_nmsprad == pytest.approx(
         (1 - CAR.roll_stiffness_front_fraction) * CAR.roll_damping_nmsprad, rel=1e-12)
+
+
+def test_body_equations_by_hand_from_the_tyre_forces():
+    """Newton-Euler for the body with the tyre forces the model reports (ISO 8855 axes): each
+    front force pair rotated by the road wheel angle delta into body axes,
+    Fx_b = Fx cos d - Fy sin d, Fy_b = Fx sin d + Fy cos d; then
+    m (dvx/dt - vy r) = sum Fx_b - F_drag and I_z dr/dt = sum (x_i Fy_b,i - y_i Fx_b,i)
+    (the DevBot file has no Mz), wheels at (a, +-t_f/2) and (-b, +-t_r/2)."""
+    c = constants()
+    state, _ = steady_straight_state(c, TYRE, 25.0, c.overall_ratios[3])
+    state[VY], state[R], state[STEER], state[PSI] = -0.4, 0.3, 0.06, 0.2
+    dstate, aux = np.empty(N_STATE), np.empty(N_AUX)
+    derivatives(c, TYRE.coefficients, inputs("diff=open").diff.model(), state,
+                Commands(0.06, 0.5, c.overall_ratios[3]), STUCK, dstate, aux)
+    car = CAR
+    b = car.weight_distribution_front * car.wheelbase_m
+    a = car.wheelbase_m - b
+    positions = [(a, car.track_front_m / 2), (a, -car.track_front_m / 2),
+                 (-b, car.track_rear_m / 2), (-b, -car.track_rear_m / 2)]
+    fx_b = fy_b = moment = 0.0
+    for i, (x, y) in enumerate(positions):
+        delta = state[STEER] if i < 2 else 0.0
+        fx, fy = aux[A_FX + i], aux[A_FY + i]
+        fxb = fx * math.cos(delta) - fy * math.sin(delta)
+        fyb = fx * math.sin(delta) + fy * math.cos(delta)
+        fx_b, fy_b, moment = fx_b + fxb, fy_b + fyb, moment + x * fyb - y * fxb
+    drag = 0.5 * car.air_density_kgpm3 * car.drag_area_m2 * 25.0**2
+    assert aux[A_MTOTAL] == pytest.approx(moment, rel=1e-12)
+    assert car.yaw_inertia_kgm2 * dstate[R] == pytest.approx(moment, rel=1e-12)
+    assert car.mass_kg * (dstate[VX] - state[VY] * state[R]) == pytest.approx(fx_b - drag,
+                                                                              rel=1e-12)
+    # the lateral equation with the roll coupling: m a_y - m_s h_s phi'' = sum Fy_b
+    ay = dstate[VY] + state[VX] * state[R]
+    ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
+    assert car.mass_kg * ay - ms_hs * dstate[PHID] == pytest.approx(fy_b, rel=1e-9)
+    assert abs(moment) > 100.0 and abs(fy_b) > 100.0 and np.all(aux[A_FZ:A_FZ + 4] > 0)
+
+
+def test_case_torque_carries_the_driveline_losses():
+    """Drive: T_case = i T_engine eta; coast (engine braking): the wheels drive the engine
+    through the same losses, T_case = i T_engine / eta."""
+    c = constants()
+    eta = CAR.driveline_efficiency
+    assert case_torque_nm(c, 10.0, 200.0) == pytest.approx(10.0 * 200.0 * eta, rel=1e-12)
+    assert case_torque_nm(c, 10.0, -40.0) == pytest.approx(10.0 * -40.0 / eta, rel=1e-12)
+    assert eta < 1.0
+
+
+def test_steady_turn_start_balances_the_roll_equation():
+    """The skid pan's start on its circle: yaw rate v / R, a_y = v^2 / R and the steady roll
+    angle of the roll equation, phi = m_s h_s a_y / (K_phi - m_s h_s g) (Gillespie Ch. 8)."""
+    c = constants()
+    state, _ = steady_straight_state(c, TYRE, 12.0, c.overall_ratios[1])
+    steady_turn_state(c, state, 30.0, -1)
+    assert state[R] == pytest.approx(-12.0 / 30.0) and state[AYF] == pytest.approx(-144.0 / 30.0)
+    ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
+    roll_moment = (ms_hs * GRAVITY_MPS2 - CAR.roll_stiffness_nmprad) * state[PHI] \
+        + ms_hs * state[AYF]
+    assert roll_moment == pytest.approx(0.0, abs=1e-9 * CAR.roll_stiffness_nmprad)
+    assert state[PHI] < 0.0  # a right-hand turn rolls the body left side down
+    assert state[W_FL] == state[W_FL + 1]  # the driven pair starts together

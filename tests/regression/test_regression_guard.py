@@ -30,7 +30,7 @@ def test_skidpan_limits_meet_the_calibration_targets(diff):
     summary = compose_inputs("manoeuvre=skidpan", f"diff={diff}").simulate().summary
     assert summary.status == "ok"
     assert summary.lateral_acceleration_limit_mps2 == pytest.approx(
-        read_targets(REFERENCE)[diff], abs=0.02)
+        {t.diff: t.value for t in read_targets(REFERENCE)}[diff], abs=0.02)
 
 
 @pytest.mark.parametrize(("diff", "speed"), sorted(CORNER))
