@@ -358,7 +358,7 @@ def fig_saturation(study: Study, out: Path, speed: float, name: str) -> list[Pat
             ax.plot(ts["time_s"], lon, "--", color=DIFF_COLOURS[kind],
                     label="longitudinal |Fx| / Fx,peak")
             # combined-slip use: the force's place on the friction ellipse with these axes
-            ax.plot(ts["time_s"], np.hypot(lat, lon), color="0.15", lw=1.2,
+            ax.plot(ts["time_s"], np.hypot(lat, lon), ":", color="black", lw=1.8,
                     label="combined: friction ellipse use")
             ax.axhline(1.0, color="0.3", lw=0.8)
             ax.set(title=f"({'abcd'[2 * r + c]}) {wheel.upper()} tyre, {kind}",
@@ -463,7 +463,10 @@ CAPTIONS = {
              "on the skid pan.",
     "fig08": "Fig. 8 road wheel angle, throttle, differential and total yaw moment, "
              "15 m/s corner (sub-limit).",
-    "fig09": "Fig. 9 front tyre force saturation, open and VCP, 15 m/s.",
+    "fig09": "Fig. 9 front tyre force saturation, open and VCP, 15 m/s: each force over its "
+             "pure-slip limit at the current load, and (dotted) their combination on the "
+             "friction ellipse, sqrt((Fx/Fx,peak)^2 + (Fy/Fy,peak)^2): 1 is all the tyre "
+             "can give.",
     "fig10": "Fig. 10 as Fig. 8 at 27.5 m/s (on the limit).",
     "fig11": "Fig. 11 as Fig. 9 at 27.5 m/s.",
 }

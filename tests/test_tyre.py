@@ -88,6 +88,19 @@ def test_book_mf61_camber_and_degressive_friction_by_hand(book):
     assert float(tyre.forces(fz, 0.0, alpha, gamma).fy) == pytest.approx(expected, rel=1e-12)
 
 
+def test_book_mf61_degressive_longitudinal_friction_by_hand(book):
+    """MF 6.1 scales the vertical shift SVx with the degressive LMUX' = 10 LMUX / (1 + 9 LMUX)
+    and the peak with LMUX [P12 4.E7-4.E8, 4.E18]. The book's file has PVX1 = 0, so a shift
+    PVX1 = 0.02 is set to see it: Fz = FNOMIN, kappa = 0.05, LMUX = 0.5, by hand."""
+    fz, kappa, lmux = 4000.0, 0.05, 0.5
+    tyre = MagicFormula(book.coefficients._replace(PVX1=0.02)).scaled(LMUX=lmux)
+    dx = 1.21 * lmux * fz
+    kx = fz * 21.51
+    expected = mf(kappa - 0.002, kx / (1.685 * dx), 1.685, dx, 0.344) \
+        + fz * 0.02 * 10.0 * lmux / (1.0 + 9.0 * lmux)
+    assert float(tyre.forces(fz, kappa, 0.0).fx) == pytest.approx(expected, rel=1e-12)
+
+
 def test_book_mf61_aligning_moment_by_hand(book):
     # Fz = 4000 N (dfz = 0), alpha = 0.05, kappa = 0, gamma = 0: the equivalent slips are the
     # plain ones. Pneumatic trail: SHt = QHZ1 = 0.007, alpha_t = tan(0.05) + 0.007,
