@@ -12,6 +12,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from lsd_core.differential import DiffModel
 from lsd_core.path import Path
 from lsd_core.vehicle import VehicleConstants
 
@@ -62,6 +63,9 @@ class Manoeuvre:
     def start_speed_mps(self) -> float:
         return self.model().start_speed_mps
 
-    def start_state(self, car: VehicleConstants, state: np.ndarray) -> None:
-        """Turn the steady straight-running ``state`` into this manoeuvre's start (in place);
-        the default starts on the straight."""
+    def start_state(self, car: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
+                    overall_ratio: float, throttle: float) -> float:
+        """Turn the steady straight-running ``state`` (held by ``throttle``) into this
+        manoeuvre's steady start, in place, and return the throttle that holds it; the
+        default starts on the straight."""
+        return throttle

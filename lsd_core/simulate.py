@@ -205,11 +205,13 @@ class Stepping(NamedTuple):
 
 
 class Start(NamedTuple):
-    """The start: state (changed in place as the run goes), gear index, speed integral (m)."""
+    """The start: state (changed in place as the run goes), gear index, and the driver's
+    integrals (speed error, m; path error, m s) that hold it (a bumpless start)."""
 
     state: np.ndarray
     gear: int
     speed_integral_m: float
+    error_integral_ms: float
 
 
 class Recorder(NamedTuple):
@@ -384,7 +386,7 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     work = Workspace(np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
                      np.empty(N_STATE), np.empty(N_STATE), np.empty(N_AUX), np.empty(N_AUX))
     aux, log, events = work.aux, out.log, out.events
-    memory = DriverState(start.gear, start.speed_integral_m, 0.0)
+    memory = DriverState(start.gear, start.speed_integral_m, start.error_integral_ms)
     mode = STUCK
     s_prev = t_prev = 0.0
     n_log = n_events = 0
@@ -448,23 +450,31 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
 # --------------------------------------------------------------------------------------------
 
 
-def _start(car: VehicleConstants, tyre: MagicFormula, driver: DriverParams,
+def _start(car: VehicleConstants, tyre: MagicFormula, diff: DiffModel, driver: DriverParams,
            manoeuvre: Manoeuvre) -> Start:
-    """Steady running at the manoeuvre's start speed in the lowest gear below the upshift."""
+    """Steady running at the manoeuvre's start speed in the lowest gear below the upshift,
+    with the driver's integrals set so its first commands hold it (bumpless start)."""
     speed = manoeuvre.start_speed_mps
     try:
         gear = starting_gear(speed / car.wheel_radius_m, car.overall_ratios, driver.upshift_rpm)
     except ValueError as err:
         raise ParameterError(manoeuvre.start_speed_key, speed,
                              f"must be a speed the gearing reaches ({err})") from None
-    state, throttle = steady_straight_state(car, tyre, speed, car.overall_ratios[gear])
-    manoeuvre.start_state(car, state)
+    ratio = car.overall_ratios[gear]
+    state, throttle = steady_straight_state(car, tyre, speed, ratio)
+    throttle = manoeuvre.start_state(car, tyre.coefficients, diff, state, ratio, throttle)
     if not 0.0 <= throttle <= 1.0:
         raise ParameterError(manoeuvre.start_speed_key, speed,
                              f"needs throttle {throttle:.2f} in gear {gear + 1} to hold on a "
                              "straight; must be a speed the engine can hold (throttle 0..1)")
     integral = throttle / driver.speed_ki_per_m if driver.speed_ki_per_m > 0 else 0.0
-    return Start(state, gear, integral)
+    path, gains = manoeuvre.path(), driver.gains()
+    s_m, _, path_heading, _ = project(path, state[X], state[Y], 0.0)
+    steer = preview_steer_rad(path, gains, state[X], state[Y], state[PSI], speed, s_m,
+                              path_heading, 0.0)
+    k_i = gains.path_error_integral_gain_radpms
+    error_integral = (steer - state[STEER]) / k_i if k_i > 0 else 0.0
+    return Start(state, gear, integral, error_integral)
 
 
 def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
@@ -474,13 +484,14 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
     wall = time.perf_counter()
     car = vehicle.constants(tyre.unloaded_radius_m, tyre.vx_low_mps,
                             driver.steer_time_constant_s)
-    start = _start(car, tyre, driver, manoeuvre)
+    diff_model = diff.model()
+    start = _start(car, tyre, diff_model, driver, manoeuvre)
     man = manoeuvre.model()
     max_steps = math.ceil(man.time_limit_s / solver.dt_s)
     out = Recorder(np.full((max_steps // solver.log_every + 2, N_CHANNELS), np.nan),
                    np.zeros((MAX_EVENTS, 3)))
     (end, steps, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay,
-     max_error) = _run(car, tyre.coefficients, diff.model(), manoeuvre.path(), driver.gains(),
+     max_error) = _run(car, tyre.coefficients, diff_model, manoeuvre.path(), driver.gains(),
                        man, Stepping(solver.dt_s, solver.log_every, max_steps), start, out)
     wall = time.perf_counter() - wall
     ok = end in (FINISHED, LIMIT_PATH, LIMIT_SPEED)

@@ -490,24 +490,55 @@ def steady_straight_state(c: VehicleConstants, tyre: MagicFormula, speed_mps: fl
     return state, (t_engine - coast) / (full - coast)
 
 
-def steady_turn_state(c: VehicleConstants, state: np.ndarray, radius_m: float,
-                      direction: int) -> None:
-    """Turn a steady straight ``state`` into steady running on a circle, in place.
+def steady_turn_state(c: VehicleConstants, tyre: MagicFormula, diff: DiffModel,
+                      state: np.ndarray, radius_m: float, direction: int,
+                      overall_ratio: float) -> float:
+    """Turn a steady straight ``state`` into steady running on a circle, in place; returns the
+    throttle that holds it.
 
-    Kinematic yaw rate v/R and steer L/R (the hold before a test settles the rest), the
-    steady lateral acceleration and roll angle of :func:`body_derivatives`
-    (phi = m_s h_s a_y / (K_phi - m_s h_s g)), and each wheel's speed from its centre's
-    velocity (v - r y_i); the driven pair, held together, turns at its mean.
+    At the straight state's speed V: yaw rate r = V / R, a_y = V r, the steady roll angle of
+    :func:`body_derivatives` (phi = m_s h_s a_y / (K_phi - m_s h_s g)), each wheel's speed from
+    its centre's velocity (v - r y_i; the driven pair, held together, at its mean); then the
+    lateral velocity, the road wheel angle and the throttle are solved by Newton's method so
+    that the lateral, yaw and longitudinal equations of :func:`derivatives` balance (dv_y/dt =
+    dr/dt = dv_x/dt = 0), the heading set so the velocity is tangent to the circle.
     """
     speed = state[VX]
     yaw_rate = direction * speed / radius_m
     state[R] = yaw_rate
-    state[STEER] = direction * c.wheelbase_m / radius_m
-    state[AYF] = speed * yaw_rate
     ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
     roll_stiffness = c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad
-    state[PHI] = ms_hs * state[AYF] / (roll_stiffness - ms_hs * GRAVITY_MPS2)
     for i in range(4):
         _, y_i = wheel_position_m(c, i)
         state[W_FL + i] *= (speed - yaw_rate * y_i) / speed
     state[W_FL] = state[W_FR] = 0.5 * (state[W_FL] + state[W_FR])
+    # unknowns: lateral velocity, road wheel angle, driven-pair and rear wheel speeds,
+    # throttle; from the kinematic guess (zero rear slip angle, steer L / R)
+    x = np.array([yaw_rate * c.cg_to_rear_m, direction * c.wheelbase_m / radius_m,
+                  state[W_FL], state[W_RL], state[W_RR], 0.3])
+    dstate, aux = np.empty(N_STATE), np.empty(N_AUX)
+
+    def balance(x: np.ndarray) -> np.ndarray:
+        vy, steer, w_front, w_rl, w_rr, throttle = x
+        state[VY], state[VX], state[STEER] = vy, math.sqrt(speed**2 - vy**2), steer
+        state[W_FL], state[W_FR], state[W_RL], state[W_RR] = w_front, w_front, w_rl, w_rr
+        # the steady body-axis accelerations, and the roll angle that balances a_y
+        state[AXF], state[AYF] = -vy * yaw_rate, state[VX] * yaw_rate
+        state[PHI] = ms_hs * state[AYF] / (roll_stiffness - ms_hs * GRAVITY_MPS2)
+        derivatives(c, tyre, diff, state, Commands(steer, throttle, overall_ratio), 0,
+                    dstate, aux)
+        return np.array([dstate[VY], dstate[R], dstate[VX], dstate[W_FL], dstate[W_RL],
+                         dstate[W_RR]])
+
+    steps = np.array([1e-5, 1e-6, 1e-4, 1e-4, 1e-4, 1e-5])
+    for _ in range(20):
+        f = balance(x)
+        jacobian = np.column_stack([(balance(x + np.eye(6)[k] * steps[k]) - f) / steps[k]
+                                    for k in range(6)])
+        dx = np.linalg.solve(jacobian, -f)
+        x += dx
+        if np.all(np.abs(dx) <= steps):
+            break
+    balance(x)
+    state[PSI] = -math.atan2(x[0], state[VX])  # velocity along the path's start tangent
+    return float(x[5])

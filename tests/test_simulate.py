@@ -200,6 +200,17 @@ def test_skidpan_ends_at_the_limit_on_the_path(skidpans):
     assert limits["plate"] > limits["open"] and limits["vcp"] > limits["open"]
 
 
+def test_skidpan_starts_in_steady_state(skidpans):
+    """The test starts on its circle in equilibrium (vehicle and driver): the lateral
+    acceleration at the start is v^2 / R, and the car stays near the line during the hold."""
+    for kind, run in skidpans.items():
+        ch = run.channels
+        ay0 = abs(ch["lateral_acceleration_mps2"][0])
+        assert ay0 == pytest.approx(7.0**2 / 30.0, rel=0.01), kind
+        hold = ch["time_s"] < 4.0
+        assert np.max(np.abs(ch["path_error_m"][hold])) < 0.1, kind
+
+
 def test_plate_and_vcp_lock_the_front_wheels_on_the_skidpan(skidpans):
     for kind in ("plate", "vcp"):
         run = skidpans[kind]

@@ -14,6 +14,7 @@ from lsd_core.differential import STUCK
 from lsd_core.params import ParameterError
 from lsd_core.units import GRAVITY_MPS2
 from lsd_core.vehicle import (
+    A_AY,
     A_FX,
     A_FY,
     A_FZ,
@@ -279,16 +280,32 @@ def test_case_torque_carries_the_driveline_losses():
     assert eta < 1.0
 
 
-def test_steady_turn_start_balances_the_roll_equation():
-    """The skid pan's start on its circle: yaw rate v / R, a_y = v^2 / R and the steady roll
-    angle of the roll equation, phi = m_s h_s a_y / (K_phi - m_s h_s g) (Gillespie Ch. 8)."""
+def test_steady_turn_start_is_an_equilibrium_of_the_model():
+    """The skid pan's start on its circle: yaw rate v / R, the steady roll angle of the roll
+    equation, phi = m_s h_s a_y / (K_phi - m_s h_s g) (Gillespie Ch. 8), and lateral velocity,
+    steer, wheel speeds and throttle such that the lateral, yaw, longitudinal and wheel
+    equations balance: every derivative but the position and heading ones is zero."""
     c = constants()
-    state, _ = steady_straight_state(c, TYRE, 12.0, c.overall_ratios[1])
-    steady_turn_state(c, state, 30.0, -1)
-    assert state[R] == pytest.approx(-12.0 / 30.0) and state[AYF] == pytest.approx(-144.0 / 30.0)
+    diff = inputs("diff=locked").diff.model()
+    state, straight_throttle = steady_straight_state(c, TYRE, 12.0, c.overall_ratios[1])
+    throttle = steady_turn_state(c, TYRE.coefficients, diff, state, 30.0, -1,
+                                 c.overall_ratios[1])
+    speed = math.hypot(state[VX], state[VY])
+    assert speed == pytest.approx(12.0, rel=1e-12)
+    assert state[R] == pytest.approx(-12.0 / 30.0)
+    assert state[AYF] == pytest.approx(state[VX] * state[R], rel=1e-12)
     ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
     roll_moment = (ms_hs * GRAVITY_MPS2 - CAR.roll_stiffness_nmprad) * state[PHI] \
         + ms_hs * state[AYF]
     assert roll_moment == pytest.approx(0.0, abs=1e-9 * CAR.roll_stiffness_nmprad)
     assert state[PHI] < 0.0  # a right-hand turn rolls the body left side down
     assert state[W_FL] == state[W_FL + 1]  # the driven pair starts together
+    dstate, aux = np.empty(N_STATE), np.empty(N_AUX)
+    derivatives(c, TYRE.coefficients, diff, state,
+                Commands(state[STEER], throttle, c.overall_ratios[1]), STUCK, dstate, aux)
+    assert np.abs(dstate[[VX, VY]]).max() < 1e-6 and abs(dstate[R]) < 1e-6
+    assert np.abs(dstate[W_FL:W_FL + 4]).max() < 1e-4 and abs(dstate[PHID]) < 1e-6
+    assert abs(aux[A_AY] - state[AYF]) < 1e-6  # the tyres give the steady a_y
+    assert straight_throttle < throttle < 1.0  # cornering drag costs throttle
+    # the velocity is tangent to the circle at the start (heading = -sideslip)
+    assert state[PSI] == pytest.approx(-math.atan2(state[VY], state[VX]), rel=1e-12)

@@ -14,6 +14,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from lsd_core.differential import DiffModel
 from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel
 from lsd_core.params import check_fields
 from lsd_core.path import Path, circle_path
@@ -65,6 +66,8 @@ class SkidpanManoeuvre(Manoeuvre):
             speed_shortfall_mps=self.speed_shortfall_mps, finishes_at_path_end=False,
             time_limit_s=self.time_limit_s)
 
-    def start_state(self, car: VehicleConstants, state: np.ndarray) -> None:
+    def start_state(self, car: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
+                    overall_ratio: float, throttle: float) -> float:
         """Steady running on the circle (:func:`lsd_core.vehicle.steady_turn_state`)."""
-        steady_turn_state(car, state, self.radius_m, self.direction)
+        return steady_turn_state(car, tyre, diff, state, self.radius_m, self.direction,
+                                 overall_ratio)
