@@ -444,13 +444,16 @@ def derivatives(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
 # --------------------------------------------------------------------------------------------
 
 
-def _bisect(f, lo: float, hi: float) -> float:
-    """Root of an increasing f on [lo, hi] by bisection to round-off (deterministic)."""
+@jit
+def slip_ratio_for_force(p, fz_n: float, fx_n: float, vx_mps: float) -> float:
+    """The slip ratio at which the pure-slip Fx of the tyre ``p`` is ``fx_n`` (N), by bisection
+    on [-0.2, 0.2] (Fx increases there) to round-off (deterministic)."""
+    lo, hi = -0.2, 0.2
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        if mid in (lo, hi):
+        if not lo < mid < hi:  # round-off reached
             break
-        if f(mid) < 0.0:
+        if mf_forces_scalar(p, fz_n, mid, 0.0, 0.0, vx_mps)[0] - fx_n < 0.0:
             lo = mid
         else:
             hi = mid
@@ -463,7 +466,7 @@ def steady_straight_state(c: VehicleConstants, tyre: MagicFormula, speed_mps: fl
 
     Force balance of :func:`derivatives` with zero accelerations: the driven front tyres
     together give the drag plus the free-rolling rear tyres' rolling resistance; each wheel
-    spins at the slip ratio that gives its force (Magic Formula inverted by bisection); the
+    spins at the slip ratio that gives its force (:func:`slip_ratio_for_force`); the
     engine gives the case torque that balances the front wheels' road torques.
     """
     state = np.zeros(N_STATE)
@@ -476,11 +479,9 @@ def steady_straight_state(c: VehicleConstants, tyre: MagicFormula, speed_mps: fl
     # aero_drag_n's law (v|v| = v^2 for v > 0), its product rounded as the stored studies were
     drag = c.drag_coefficient_kgpm * speed_mps**2
     fx_front = 0.5 * (drag - fx_rear.sum())
-    p = tyre.coefficients
     for i in range(4):
         target = fx_front if i < 2 else fx_rear[i - 2]
-        kappa = _bisect(lambda k, fz=loads[i], f=target: mf_forces_scalar(
-            p, fz, k, 0.0, 0.0, speed_mps)[0] - f, -0.2, 0.2)
+        kappa = slip_ratio_for_force(tyre.coefficients, loads[i], target, speed_mps)
         state[W_FL + i] = speed_mps * (1.0 + kappa) / radius
     t_case = 2.0 * (fx_front * radius + rr[0] * radius)
     engine_speed = overall_ratio * state[W_FL]
