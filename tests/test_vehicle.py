@@ -309,3 +309,21 @@ def test_steady_turn_start_is_an_equilibrium_of_the_model():
     assert straight_throttle < throttle < 1.0  # cornering drag costs throttle
     # the velocity is tangent to the circle at the start (heading = -sideslip)
     assert state[PSI] == pytest.approx(-math.atan2(state[VY], state[VX]), rel=1e-12)
+
+
+@pytest.mark.parametrize("speed", [15.0, 40.0])
+def test_steady_straight_running_balances_drag_and_rolling_resistance(speed):
+    """On a straight at constant speed the driven tyres push exactly the drag
+    0.5 rho CdA v^2 plus the rear tyres' rolling resistance C_rr Fz (Gillespie Ch. 4), the rear
+    tyres pull back by their own C_rr Fz, and nothing accelerates."""
+    c = constants()
+    state, throttle = steady_straight_state(c, TYRE, speed, c.overall_ratios[3])
+    dstate, aux = np.empty(N_STATE), np.empty(N_AUX)
+    derivatives(c, TYRE.coefficients, inputs("diff=open").diff.model(), state,
+                Commands(0.0, throttle, c.overall_ratios[3]), STUCK, dstate, aux)
+    drag = 0.5 * CAR.air_density_kgpm3 * CAR.drag_area_m2 * speed**2
+    rear_rr = CAR.rolling_resistance_coefficient * aux[A_FZ + 2:A_FZ + 4]
+    np.testing.assert_allclose(aux[A_FX + 2:A_FX + 4], -rear_rr, rtol=1e-6)
+    assert aux[A_FX] + aux[A_FX + 1] == pytest.approx(drag + rear_rr.sum(), rel=1e-6)
+    assert abs(dstate[VX]) < 1e-6 and np.abs(dstate[W_FL:W_FL + 4]).max() < 1e-3
+    assert 0.0 < throttle < 1.0 and drag > 0.0 and rear_rr.sum() > 0.0
