@@ -491,18 +491,19 @@ def steady_straight_state(c: VehicleConstants, tyre: MagicFormula, speed_mps: fl
     return state, (t_engine - coast) / (full - coast)
 
 
-def steady_turn_state(c: VehicleConstants, tyre: MagicFormula, diff: DiffModel,
-                      state: np.ndarray, radius_m: float, direction: int,
-                      overall_ratio: float) -> float:
+def steady_turn_state(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
+                      radius_m: float, direction: int, overall_ratio: float) -> float:
     """Turn a steady straight ``state`` into steady running on a circle, in place; returns the
-    throttle that holds it.
+    throttle that holds it (``tyre``: the Magic Formula coefficients).
 
-    At the straight state's speed V: yaw rate r = V / R, a_y = V r, the steady roll angle of
-    :func:`body_derivatives` (phi = m_s h_s a_y / (K_phi - m_s h_s g)), each wheel's speed from
-    its centre's velocity (v - r y_i; the driven pair, held together, at its mean); then the
-    lateral velocity, the road wheel angle and the throttle are solved by Newton's method so
-    that the lateral, yaw and longitudinal equations of :func:`derivatives` balance (dv_y/dt =
-    dr/dt = dv_x/dt = 0), the heading set so the velocity is tangent to the circle.
+    At the straight state's speed V the yaw rate is r = V / R. With the steady body-axis
+    accelerations (a_x = -v_y r, a_y = v_x r) and the steady roll angle of
+    :func:`body_derivatives` (phi = m_s h_s a_y / (K_phi - m_s h_s g)), Newton's method (finite-
+    difference Jacobian) finds the lateral velocity, the road wheel angle, the driven pair's
+    and the rear wheels' speeds and the throttle for which the lateral, yaw, longitudinal and
+    wheel equations of :func:`derivatives` balance, from the kinematic guess (zero rear slip
+    angle, steer L / R, wheel speeds from their centres' velocities v - r y_i). The heading is
+    set so the velocity is tangent to the circle.
     """
     speed = state[VX]
     yaw_rate = direction * speed / radius_m
