@@ -22,6 +22,7 @@ controller) and its commands are held over the step.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar, NamedTuple
 
@@ -163,7 +164,7 @@ def throttle_update(speed_error_mps: float, integral_m: float, dt_s: float, kp: 
 
 
 @jit
-def select_gear(gear: int, driven_wheel_speed_radps: float, overall_ratios: np.ndarray,
+def select_gear(gear: int, driven_wheel_speed_radps: float, overall_ratios: Sequence[float],
                 upshift_radps: float, downshift_radps: float) -> int:
     """Gear index (0 = first) after an instant up- or downshift at the shift speeds."""
     if gear + 1 < len(overall_ratios) and \
@@ -175,7 +176,7 @@ def select_gear(gear: int, driven_wheel_speed_radps: float, overall_ratios: np.n
     return gear
 
 
-def starting_gear(driven_wheel_speed_radps: float, overall_ratios: np.ndarray,
+def starting_gear(driven_wheel_speed_radps: float, overall_ratios: Sequence[float],
                   upshift_rpm: float) -> int:
     """The lowest gear whose engine speed is below the upshift speed."""
     for gear, ratio in enumerate(overall_ratios):
