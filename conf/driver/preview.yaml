@@ -6,7 +6,7 @@ path_error_gain_radpm: 0.15            # K_p (Kapania and Gerdes: 0.053 rad/m wi
 lookahead_distance_m: 30.0             # x_la: damps the lateral error through the course error
 feedforward_window_s: [0.0, 0.25]      # the curvature ahead, averaged over this preview: turn-in ramp
 understeer_gradient_degpg: 0.5         # K_ug of the driver's steady-state model (the integral trims)
-path_error_integral_gain_radpms: 0.15  # removes the steady offset on long bends and the skid pan
+path_error_integral_gain_radpms: 0.3   # removes the steady offset on long bends and the skid pan (0.15 left 0.03 m wide)
 path_error_integral_time_s: 5.0        # leak: the integral forgets a bend within seconds
 steer_limit_deg: 25.0                  # road wheel lock of a racing rack
 steer_time_constant_s: 0.03            # driver and steering response lag
