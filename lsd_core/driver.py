@@ -21,12 +21,17 @@ first-order lag (the driver's neuromuscular and steering response).
 
 Speed: a PI controller on the speed error gives a throttle in [0, 1]. As in [PAPER] Sec. 3,
 the throttle is saturated when a driven tyre passes the slip ratio of its peak longitudinal
-force (at its current load): beyond it the throttle is scaled by
-1 - slip_saturation_gain (kappa / kappa_peak - 1). The integral (of the speed error: the
-distance lag) only moves while the error is within ``speed_integral_band_mps`` and no limit is
-pushed (conditional integration, Astrom and Hagglund, *Advanced PID Control*, 2006,
-Sec. 3.5): it trims the throttle that holds a speed, but distance lost while the car could not
-hold its speed is not won back by running above the target afterwards.
+force (at its current load). The throttle is scaled by a factor in [0, 1] that integrates
+slip_saturation_rate_per_s (1 - kappa / kappa_peak): it falls while a driven tyre is past its
+peak and returns to 1 below it, so a spinning wheel is held at its peak slip in steady state
+(integral action, as a traction control's slip controller; a proportional cut leaves the wheel
+spinning past the peak, and a high proportional gain makes a limit cycle with the wheel's spin
+mode). The integral (of the
+speed error: the distance lag) only moves while the error is within
+``speed_integral_band_mps`` and no limit is pushed (conditional integration, Astrom and
+Hagglund, *Advanced PID Control*, 2006, Sec. 3.5): it trims the throttle that holds a speed,
+but distance lost while the car could not hold its speed is not won back by running above the
+target afterwards.
 
 The driver runs once per integration step on the state at the step's start (a sampled
 controller) and its commands are held over the step.
@@ -60,6 +65,7 @@ class DriverGains(NamedTuple):
     speed_ki_per_m: float
     speed_integral_band_mps: float
     slip_saturation_gain: float
+    slip_saturation_rate_per_s: float
     upshift_radps: float
     downshift_radps: float
 
@@ -81,6 +87,7 @@ class DriverParams:
     speed_ki_per_m: float
     speed_integral_band_mps: float
     slip_saturation_gain: float
+    slip_saturation_rate_per_s: float
     upshift_rpm: float
     downshift_rpm: float
 
@@ -100,7 +107,8 @@ class DriverParams:
             "speed_kp_per_mps": (0.0, 100.0, False, False, "1/(m/s)"),
             "speed_ki_per_m": (0.0, 100.0, False, False, "1/m"),
             "speed_integral_band_mps": (0.0, 100.0, True, False, "m/s"),
-            "slip_saturation_gain": (0.0, 1000.0, True, False, ""),
+            "slip_saturation_gain": (0.0, 1000.0, False, False, ""),
+            "slip_saturation_rate_per_s": (0.0, 10000.0, False, False, "1/s"),
             "upshift_rpm": (0.0, 30000.0, True, False, "rpm"),
             "downshift_rpm": (0.0, 30000.0, True, False, "rpm"),
         })
@@ -121,6 +129,7 @@ class DriverParams:
             self.path_error_integral_time_s, self.front_slip_limit_factor,
             self.speed_kp_per_mps, self.speed_ki_per_m,
             self.speed_integral_band_mps, self.slip_saturation_gain,
+            self.slip_saturation_rate_per_s,
             self.upshift_rpm * RADPS_PER_RPM, self.downshift_rpm * RADPS_PER_RPM)
 
 
@@ -161,20 +170,32 @@ def front_slip_limited_steer_rad(steer_rad: float, front_velocity_angle_rad: flo
 
 
 @jit
-def throttle_update(speed_error_mps: float, integral_m: float, dt_s: float, kp: float,
-                    ki: float, integral_band_mps: float, slip_over_peak: float,
-                    saturation_gain: float) -> tuple[float, float, float]:
-    """PI throttle in [0, 1] with slip saturation; returns (throttle, new integral, cut), the
-    cut being the throttle the saturation took off the PI's demand.
+def slip_saturation_scale(integral: float, slip_over_peak: float, gain: float,
+                          rate_per_s: float, dt_s: float) -> tuple[float, float]:
+    """The slip saturation's throttle scale: a PI controller on the slip beyond the peak.
 
-    ``slip_over_peak`` is the largest kappa / kappa_peak of the driven wheels. The integral of
-    the speed error (m) only moves while |error| <= ``integral_band_mps`` and when that does
-    not push further into a limit (conditional integration).
+    ``slip_over_peak`` is the largest kappa / kappa_peak of the driven wheels; with the error
+    x = 1 - kappa / kappa_peak, the scale is ``integral`` + ``gain`` x within [0, 1], and the
+    integral takes ``rate_per_s`` x dt within [0, 1] (forward Euler). Below every tyre's peak
+    the scale is 1; a spinning tyre is held at its peak slip in steady state ([PAPER] Sec. 3:
+    the throttle saturated at the slip of peak force). Returns (new integral, scale).
+    """
+    error = 1.0 - slip_over_peak
+    integral = min(max(integral + rate_per_s * error * dt_s, 0.0), 1.0)
+    return integral, min(max(integral + gain * error, 0.0), 1.0)
+
+
+@jit
+def throttle_update(speed_error_mps: float, integral_m: float, dt_s: float, kp: float,
+                    ki: float, integral_band_mps: float,
+                    scale: float) -> tuple[float, float, float]:
+    """PI throttle in [0, 1] times the slip saturation's ``scale``; returns (throttle, new
+    integral, cut), the cut being the throttle the saturation took off the PI's demand.
+
+    The integral of the speed error (m) only moves while |error| <= ``integral_band_mps`` and
+    when that does not push further into a limit (conditional integration).
     """
     raw = kp * speed_error_mps + ki * integral_m
-    scale = 1.0
-    if slip_over_peak > 1.0:
-        scale = max(0.0, 1.0 - saturation_gain * (slip_over_peak - 1.0))
     demand = min(max(raw, 0.0), 1.0)
     throttle = demand * scale
     pushing_up = speed_error_mps > 0.0 and (raw >= 1.0 or scale < 1.0)

@@ -84,6 +84,7 @@ from lsd_core.driver import (
     front_slip_limited_steer_rad,
     path_steer_rad,
     select_gear,
+    slip_saturation_scale,
     starting_gear,
     throttle_update,
 )
@@ -253,6 +254,7 @@ class DriverState(NamedTuple):
     gear: int
     speed_integral_m: float
     error_integral_ms: float
+    slip_saturation_integral: float  # 1: no cut
 
 
 class Sample(NamedTuple):
@@ -354,14 +356,16 @@ def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, st
     slip_over_peak = max(aux[A_KAPPA] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ], 1.0)),
                          aux[A_KAPPA + 1] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ + 1],
                                                                              1.0)))
+    saturation, scale = slip_saturation_scale(memory.slip_saturation_integral, slip_over_peak,
+                                              gains.slip_saturation_gain,
+                                              gains.slip_saturation_rate_per_s, dt_s)
     throttle, integral, cut = throttle_update(target_mps - speed, memory.speed_integral_m, dt_s,
                                               gains.speed_kp_per_mps, gains.speed_ki_per_m,
-                                              gains.speed_integral_band_mps, slip_over_peak,
-                                              gains.slip_saturation_gain)
+                                              gains.speed_integral_band_mps, scale)
     gear = select_gear(memory.gear, 0.5 * (state[W_FL] + state[W_FR]), car.overall_ratios,
                        gains.upshift_radps, gains.downshift_radps)
     return (Commands(steer_cmd, throttle, car.overall_ratios[gear]),
-            DriverState(gear, integral, error_integral), cut)
+            DriverState(gear, integral, error_integral, saturation), cut)
 
 
 @jit_inline
@@ -410,7 +414,7 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     work = Workspace(np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
                      np.empty(N_STATE), np.empty(N_STATE), np.empty(N_AUX), np.empty(N_AUX))
     aux, log, events = work.aux, out.log, out.events
-    memory = DriverState(start.gear, start.speed_integral_m, start.error_integral_ms)
+    memory = DriverState(start.gear, start.speed_integral_m, start.error_integral_ms, 1.0)
     # a start with the driven pair at two speeds is slipping (the faster wheel's way)
     mode = STUCK if state[W_FL] == state[W_FR] else (
         LEFT_FASTER if state[W_FL] > state[W_FR] else RIGHT_FASTER)

@@ -14,6 +14,7 @@ from lsd_core.driver import (
     front_slip_limited_steer_rad,
     path_steer_rad,
     select_gear,
+    slip_saturation_scale,
     starting_gear,
     throttle_update,
 )
@@ -31,7 +32,8 @@ def gains(window=(0.0, 0.4), understeer=0.0):
         understeer_gradient_radpmps2=understeer, steer_limit_rad=math.radians(25.0),
         path_error_integral_gain_radpms=K_I, path_error_integral_time_s=1.0,
         front_slip_limit_factor=1.0, speed_kp_per_mps=0.0, speed_ki_per_m=0.0,
-        speed_integral_band_mps=1.0, slip_saturation_gain=1.0, upshift_radps=900.0,
+        speed_integral_band_mps=1.0, slip_saturation_gain=1.0,
+        slip_saturation_rate_per_s=10.0, upshift_radps=900.0,
         downshift_radps=400.0)
 
 
@@ -95,25 +97,48 @@ def test_steer_is_kept_within_the_front_tyres_peak_slip():
         pytest.approx(math.radians(-12.0))
 
 
-def test_pi_throttle_and_slip_saturation():
-    throttle, integral, cut = throttle_update(1.0, 0.5, 0.01, 0.3, 0.3, 2.0, 0.8, 4.0)
+def test_pi_throttle():
+    throttle, integral, cut = throttle_update(1.0, 0.5, 0.01, 0.3, 0.3, 2.0, 1.0)
     assert throttle == pytest.approx(0.3 * 1.0 + 0.3 * 0.5)
     assert integral == pytest.approx(0.51) and cut == 0.0
     # beyond the integration band the integral holds (lost distance is not won back)
-    throttle, integral, _ = throttle_update(1.0, 0.5, 0.01, 0.3, 0.3, 0.5, 0.8, 4.0)
+    throttle, integral, _ = throttle_update(1.0, 0.5, 0.01, 0.3, 0.3, 0.5, 1.0)
     assert throttle == pytest.approx(0.3 * 1.0 + 0.3 * 0.5) and integral == 0.5
-    # past the peak slip: scaled by 1 - 4 (1.1 - 1) = 0.6, and the integral holds
-    throttle, integral, cut = throttle_update(1.0, 0.5, 0.01, 0.3, 0.3, 2.0, 1.1, 4.0)
+    # saturated (scale 0.6): the throttle is scaled and the integral holds
+    throttle, integral, cut = throttle_update(1.0, 0.5, 0.01, 0.3, 0.3, 2.0, 0.6)
     assert throttle == pytest.approx(0.45 * 0.6) and integral == 0.5
     assert cut == pytest.approx(0.45 * 0.4)  # the cut is what the saturation took off
-    assert throttle_update(1.0, 0.5, 0.01, 0.3, 0.3, 2.0, 2.0, 4.0)[0] == 0.0
     # output limits: no wind-up beyond full or closed throttle
-    assert throttle_update(10.0, 5.0, 0.01, 0.3, 0.3, 20.0, 0.0, 4.0) == (1.0, 5.0, 0.0)
-    assert throttle_update(-10.0, -5.0, 0.01, 0.3, 0.3, 20.0, 0.0, 4.0) == (0.0, -5.0, 0.0)
-    # a demand beyond full throttle is clamped to 1 first, then cut by the saturation:
-    # raw 0.3 * 10 + 0.3 * 5 = 4.5 -> 1 -> 1 * (1 - 4 (1.1 - 1)) = 0.6
-    throttle, integral, cut = throttle_update(10.0, 5.0, 0.01, 0.3, 0.3, 20.0, 1.1, 4.0)
+    assert throttle_update(10.0, 5.0, 0.01, 0.3, 0.3, 20.0, 1.0) == (1.0, 5.0, 0.0)
+    assert throttle_update(-10.0, -5.0, 0.01, 0.3, 0.3, 20.0, 1.0) == (0.0, -5.0, 0.0)
+    # a demand beyond full throttle is clamped to 1 first, then scaled:
+    # raw 0.3 * 10 + 0.3 * 5 = 4.5 -> 1 -> 0.6
+    throttle, integral, cut = throttle_update(10.0, 5.0, 0.01, 0.3, 0.3, 20.0, 0.6)
     assert throttle == pytest.approx(0.6) and integral == 5.0 and cut == pytest.approx(0.4)
+
+
+def test_slip_saturation_steps():
+    # below the peak: no cut, the integral stays at 1
+    assert slip_saturation_scale(1.0, 0.8, 4.0, 10.0, 0.01) == (1.0, 1.0)
+    # 10 % past it: integral 1 - 10 * 0.1 * 0.01, scale that - 4 * 0.1
+    integral, scale = slip_saturation_scale(1.0, 1.1, 4.0, 10.0, 0.01)
+    assert integral == pytest.approx(0.99) and scale == pytest.approx(0.59)
+    # limits: neither goes below 0 nor above 1
+    assert slip_saturation_scale(0.0, 3.0, 4.0, 10.0, 0.01) == (0.0, 0.0)
+    assert slip_saturation_scale(0.0, 0.0, 4.0, 10.0, 0.01) == (pytest.approx(0.1), 1.0)
+
+
+@pytest.mark.parametrize(("rate_per_s", "settled_slip_over_peak"), [(10.0, 1.0), (0.0, 1.1)])
+def test_slip_saturation_settles_at_the_peak_slip(rate_per_s, settled_slip_over_peak):
+    """On a wheel whose slip rises while the throttle is above 0.6 (a tyre at its peak: drive
+    beyond the road's reaction spins it up), the PI saturation settles the slip at the peak;
+    without the integral the proportional cut 1 - 4 (x - 1) = 0.6 leaves it 10 % past."""
+    integral, slip_over_peak, dt_s = 1.0, 1.3, 0.0025
+    for _ in range(4000):
+        integral, scale = slip_saturation_scale(integral, slip_over_peak, 4.0, rate_per_s, dt_s)
+        slip_over_peak += 2.0 * (scale - 0.6) * dt_s
+    assert slip_over_peak == pytest.approx(settled_slip_over_peak, abs=1e-3)
+    assert scale == pytest.approx(0.6, abs=1e-3)
 
 
 def test_gear_choice():

@@ -157,7 +157,9 @@ def test_slip_saturation_holds_the_driven_wheels_near_their_peak(diff):
     request: the driven wheels (locked: both; open: the inner, right one) pass the slip ratio
     of their peak drive force, and the saturated throttle ([PAPER] Sec. 3) keeps them within
     20 % of it (the tyre's slip lags the wheel over its relaxation length, so the first crossing
-    overshoots) instead of spinning up; while saturated the throttle is below 1."""
+    overshoots) instead of spinning up, and over the last second at it (the saturation's
+    integral: a proportional cut alone leaves them 4-7 % past it); while saturated the
+    throttle is below 1."""
     launch = inputs(f"diff={diff}", "manoeuvre=skidpan", "manoeuvre.radius_m=2000",
                     "manoeuvre.laps=0.05", "manoeuvre.initial_speed_mps=8",
                     "manoeuvre.hold_time_s=0.5", "manoeuvre.acceleration_request_g=1.0",
@@ -168,6 +170,7 @@ def test_slip_saturation_holds_the_driven_wheels_near_their_peak(diff):
                         for w in ("fl", "fr")))
     assert (over > 1.0).sum() > 100  # the demand is beyond the tyres for most of the run
     assert over.max() < 1.2
+    assert np.all(np.abs(over[ch["time_s"] > ch["time_s"][-1] - 1.0] - 1.0) < 0.02)
     assert np.all(ch["throttle"][over > 1.05] < 1.0)  # (it acts on the last step's slip)
     assert ch["speed_mps"][-1] < ch["target_speed_mps"][-1] - 10.0  # traction-limited
 

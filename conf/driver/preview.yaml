@@ -14,6 +14,7 @@ front_slip_limit_factor: 1.032         # [CAL] front slip up to 1.03 x the peak 
 speed_kp_per_mps: 0.3                  # throttle per m/s of speed error
 speed_ki_per_m: 0.3                    # throttle per m of integrated speed error
 speed_integral_band_mps: 1.0           # the integral moves only this close to the target
-slip_saturation_gain: 4.0              # throttle cut per unit slip ratio beyond the peak
+slip_saturation_gain: 4.0              # slip saturation PI: throttle scale per unit of kappa / kappa_peak - 1
+slip_saturation_rate_per_s: 10.0       # and its integral: holds a spinning tyre at its peak slip
 upshift_rpm: 8300.0                    # just under the 8500 rpm limiter
 downshift_rpm: 4000.0                  # below the torque band

@@ -13,4 +13,4 @@ scaling:
   LMUX: 1.15   # PDX1 = 1.5 -> peak mu_x 1.73 at FNOMIN (3 kN), ~1.7 at the car's 3.4 kN
   LKX: 2.5    # longitudinal slip stiffness x2.5: peak kappa 0.14 (1.35 kN) to 0.08 (4 kN)
   LKY: 1.8    # cornering stiffness x1.8: peak alpha 8.1 deg (1.35 kN) to 4.2 deg (4 kN)
-  LMUY: 1.468  # [CAL]; PDY1 = 1.2 -> peak mu_y 1.76 at FNOMIN: a dry racing slick
+  LMUY: 1.467  # [CAL]; PDY1 = 1.2 -> peak mu_y 1.76 at FNOMIN: a dry racing slick

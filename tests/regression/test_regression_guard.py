@@ -5,7 +5,7 @@ wrong equation (the tests one folder up check the physics independently, and
 tests/mutations.py leaves this folder out when it counts which tests catch a bug).
 
 Tolerances: all values are our own results (the calibration trades the skid pan limits,
--0.31 and +0.27 m/s^2 from the paper's, against Table 1's 28 m/s row; docs/reproduction.md),
+-0.27 and +0.26 m/s^2 from the paper's, against Table 1's 28 m/s row; docs/reproduction.md),
 pinned to 1 ms and 0.02 m/s^2: 50 times the step-convergence error (0.02 ms, 1e-4 m/s^2), so
 numerics pass and any change of physics or defaults of a part in 1,000 fails. When a change is
 intended: rerun `python -m pipeline.calibrate --write`, then `make run`, update these numbers
@@ -20,11 +20,11 @@ import pytest
 from pipeline.build import compose_inputs
 
 #: (diff, speed) -> (manoeuvre time s, peak lateral acceleration m/s^2) of the defaults
-CORNER = {("open", 27.5): (7.244, 15.50), ("locked", 27.5): (7.220, 15.80),
-          ("vcp", 27.5): (7.220, 15.79), ("open", 15.0): (13.236, 4.52),
-          ("open", 28.0): (7.171, 15.51), ("locked", 28.0): (7.104, 15.81)}
+CORNER = {("open", 27.5): (7.244, 15.50), ("locked", 27.5): (7.220, 15.78),
+          ("vcp", 27.5): (7.220, 15.77), ("open", 15.0): (13.236, 4.52),
+          ("open", 28.0): (7.170, 15.51), ("locked", 28.0): (7.105, 15.80)}
 #: diff -> skid pan lateral acceleration limit (m/s^2) of the defaults
-SKIDPAN = {"open": 14.585, "locked": 16.373}
+SKIDPAN = {"open": 14.628, "locked": 16.362}
 
 
 @pytest.mark.parametrize("diff", sorted(SKIDPAN))
