@@ -45,13 +45,22 @@ STUCK, LEFT_FASTER, RIGHT_FASTER = 0, 1, -1
 class DiffModel(NamedTuple):
     """A differential as the compiled loop reads it: its locking table on a uniform grid
     (T_d from ``t_d_start_nm`` in steps of ``t_d_step_nm``; omega_d from 0 in steps of
-    ``omega_d_step_radps``) or, for a spool, ``spool`` (the pair is always stuck)."""
+    ``omega_d_step_radps``) or, for a spool, ``spool`` (the pair is always stuck).
+
+    A ``controlled`` differential's clutch torque is commanded by its controller
+    (:func:`clutch_torque_command_nm`: the table as its map, plus ``lateral_gain_nmpmps2``
+    |a_y|, within ``torque_limit_nm``) through a first-order actuator of
+    ``actuator_time_constant_s``; the passive ones have 0, inf and 0 there."""
 
     spool: bool
     t_d_start_nm: float
     t_d_step_nm: float
     omega_d_step_radps: float
     t_lock_nm: np.ndarray
+    controlled: bool
+    lateral_gain_nmpmps2: float
+    torque_limit_nm: float
+    actuator_time_constant_s: float
 
 
 @dataclass(frozen=True)
@@ -76,7 +85,8 @@ class LockingTable:
         """The kernel record of this table."""
         return DiffModel(self.spool, float(self.t_d_nm[0]),
                          float(self.t_d_nm[1] - self.t_d_nm[0]),
-                         float(self.omega_d_radps[1]), self.t_lock_nm)
+                         float(self.omega_d_radps[1]), self.t_lock_nm, False, 0.0, math.inf,
+                         0.0)
 
     def lookup(self, t_d_nm: float, omega_d_radps: float) -> float:
         """T_lock at one point (inf for the spool), through :func:`lookup_locking_torque_nm`."""
@@ -159,6 +169,26 @@ def _tabulate(diff: Differential, t_d_max_nm: float, omega_d_max_radps: float, n
     return LockingTable(t_d, omega, values, spool=diff.spool)
 
 
+@jit
+def clutch_torque_command_nm(diff: DiffModel, t_d_nm: float, omega_d_radps: float,
+                             lateral_acceleration_mps2: float) -> float:
+    """A controlled differential's clutch torque command (N m): its map (the locking table)
+    at the measured input torque and speed difference plus ``lateral_gain_nmpmps2`` |a_y|,
+    limited to ``torque_limit_nm``."""
+    return min(lookup_locking_torque_nm(diff, t_d_nm, omega_d_radps)
+               + diff.lateral_gain_nmpmps2 * abs(lateral_acceleration_mps2),
+               diff.torque_limit_nm)
+
+
+@jit
+def clutch_actuator_torque_nm(torque_nm: float, command_nm: float, time_constant_s: float,
+                              dt_s: float) -> float:
+    """The clutch torque after a step of a first-order actuator, tau dT/dt = T_cmd - T,
+    discretised by backward Euler (stable for any step; tau = 0 is the paper's perfect
+    actuator, T = T_cmd)."""
+    return torque_nm + (command_nm - torque_nm) * dt_s / (time_constant_s + dt_s)
+
+
 # --------------------------------------------------------------------------------------------
 # Axle torque split with the lock-up rule (called by the vehicle every step)
 # --------------------------------------------------------------------------------------------
@@ -209,15 +239,22 @@ def wheel_accelerations_radps2(t_d_nm: float, mean_acc_radps2: float, t_road_lef
 @jit_inline
 def axle_torques(diff: DiffModel, t_case_nm: float, t_road_left_nm: float,
                  t_road_right_nm: float, omega_d_radps: float, j_wheel_kgm2: float,
-                 j_input_kgm2: float, mode: int) -> tuple[float, float, float, float, float]:
+                 j_input_kgm2: float, mode: int,
+                 clutch_torque_nm: float) -> tuple[float, float, float, float, float]:
     """(T_d, T_lock, T_b, left and right wheel accelerations) of the driven axle in ``mode``.
 
     ``t_case_nm`` is the engine torque at the case, ``omega_d_radps`` = omega_left -
-    omega_right; T_lock is inf for a spool.
+    omega_right; T_lock is inf for a spool, ``clutch_torque_nm`` for a controlled differential
+    (its map where that is NaN: the steady starts) and the table's otherwise.
     """
     t_d, mean_acc = differential_input_torque_nm(t_case_nm, t_road_left_nm, t_road_right_nm,
                                                  j_wheel_kgm2, j_input_kgm2)
-    t_lock = math.inf if diff.spool else lookup_locking_torque_nm(diff, t_d, omega_d_radps)
+    if diff.spool:
+        t_lock = math.inf
+    elif diff.controlled and not math.isnan(clutch_torque_nm):
+        t_lock = clutch_torque_nm
+    else:
+        t_lock = lookup_locking_torque_nm(diff, t_d, omega_d_radps)
     t_bias = bias_torque_nm(t_road_left_nm, t_road_right_nm, t_lock, mode)
     acc_left, acc_right = wheel_accelerations_radps2(t_d, mean_acc, t_road_left_nm,
                                                      t_road_right_nm, t_bias, j_wheel_kgm2,

@@ -23,9 +23,12 @@ class ManoeuvreModel(NamedTuple):
     Target speed: ``start_speed_mps`` until ``hold_time_s``, then rising at
     ``acceleration_request_mps2``. After the hold, a path error beyond ``end_path_error_m`` or
     a speed ``speed_shortfall_mps`` behind the target ends the test (status ok); a path error
-    beyond ``fail_path_error_m`` fails the run. Reaching the path end finishes the run when
-    ``finishes_at_path_end`` (a timed manoeuvre), else fails it. inf where a rule does not
-    apply.
+    beyond ``fail_path_error_m`` (before any release) fails the run. Reaching the path end
+    finishes the run when ``finishes_at_path_end`` (a timed manoeuvre), else fails it. From
+    ``release_time_s`` on the throttle is closed and the steering and gear are held (open
+    loop); ``end_time_s`` ends the test (status ok). inf where a rule does not apply. The
+    lateral acceleration limit is reported by the tests that end at one (a finite
+    ``end_path_error_m``).
     """
 
     start_speed_mps: float
@@ -36,6 +39,8 @@ class ManoeuvreModel(NamedTuple):
     speed_shortfall_mps: float
     finishes_at_path_end: bool
     time_limit_s: float
+    release_time_s: float
+    end_time_s: float
 
 
 @dataclass(frozen=True)
@@ -48,8 +53,10 @@ class Manoeuvre:
 
     kind: ClassVar[str]
     prefix: ClassVar[str] = "manoeuvre"
-    #: the config key of the start speed, named in errors about it
+    #: the config key that sets the start speed, named in errors about it
     start_speed_key: ClassVar[str]
+    #: the lowest gear (index, 0 = first) the start may use
+    lowest_gear: ClassVar[int] = 0
 
     def path(self) -> Path:
         """The racing line."""
@@ -62,6 +69,20 @@ class Manoeuvre:
     @property
     def start_speed_mps(self) -> float:
         return self.model().start_speed_mps
+
+    @property
+    def start_value(self) -> float:
+        """The value of :attr:`start_speed_key` (for errors about the start)."""
+        return getattr(self, self.start_speed_key.rpartition(".")[2])
+
+    def road_friction_scale(self) -> tuple[float, float, float, float]:
+        """The road's friction under each wheel (FL FR RL RR) over the tyre file's."""
+        return (1.0, 1.0, 1.0, 1.0)
+
+    def measures(self, channels: dict[str, np.ndarray]) -> dict[str, float]:
+        """This test's own summary numbers (:class:`lsd_core.simulate.Summary` fields) from
+        the run's time series; none by default."""
+        return {}
 
     def start_state(self, car: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
                     overall_ratio: float, throttle: float) -> float:

@@ -76,6 +76,12 @@ def corner_path(entry_length_m: float, radius_m: float, turn_angle_rad: float,
                                (exit_length_m, 0.0)])
 
 
+def straight_path(length_m: float) -> Path:
+    """A straight of ``length_m`` from the origin along X (the split-friction lane)."""
+    check_number("manoeuvre.length_m", length_m, 0.0, low_open=True, unit="m")
+    return Path.from_segments([(length_m, 0.0)])
+
+
 def circle_path(radius_m: float, direction: int, laps: float) -> Path:
     """A circle of ``laps`` turns starting at the origin heading along X (the skid pan)."""
     check_number("manoeuvre.radius_m", radius_m, 0.0, low_open=True, unit="m")

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 from typing import ClassVar, NamedTuple
 
 import numpy as np
@@ -76,6 +76,8 @@ from lsd_core.differential import (
     STUCK,
     Differential,
     DiffModel,
+    clutch_actuator_torque_nm,
+    clutch_torque_command_nm,
     next_lock_mode,
 )
 from lsd_core.driver import (
@@ -133,9 +135,10 @@ from lsd_core.vehicle import (
 
 # end reasons of the compiled loop
 RUNNING, FINISHED, LIMIT_PATH, LIMIT_SPEED, FAIL_PATH, FAIL_SPIN, FAIL_NAN, FAIL_TIME, \
-    FAIL_PATH_END = range(9)
+    FAIL_PATH_END, END_TIME = range(10)
+OK_ENDS = (FINISHED, LIMIT_PATH, LIMIT_SPEED, END_TIME)
 REASONS = {
-    FINISHED: "", LIMIT_PATH: "", LIMIT_SPEED: "",
+    FINISHED: "", LIMIT_PATH: "", LIMIT_SPEED: "", END_TIME: "",
     FAIL_PATH: "path error exceeded", FAIL_SPIN: "spin (sideslip above 30 degrees)",
     FAIL_NAN: "non-finite state", FAIL_TIME: "time limit reached",
     FAIL_PATH_END: "reached the end of the path",
@@ -169,10 +172,10 @@ class SolverParams:
         return round(self.log_interval_s / self.dt_s)
 
 
-def _unit(unit: str, measured: bool = False):
+def _unit(unit: str, measured: bool = False, default=MISSING):
     """A :class:`Summary` field: its SI unit; ``measured`` marks a number of the machine (wall
     time), not of the physics, which a re-simulation need not reproduce."""
-    return field(metadata={"unit": unit, "measured": measured})
+    return field(default=default, metadata={"unit": unit, "measured": measured})
 
 
 @dataclass(frozen=True)
@@ -187,7 +190,15 @@ class Summary:
     lateral_acceleration_limit_mps2: float = _unit("m/s^2")
     max_path_error_m: float = _unit("m")
     end_time_s: float = _unit("s")
-    sim_wall_time_s: float = _unit("s", measured=True)
+    # the standard tests' own numbers (lsd_core.manoeuvres; NaN for the others)
+    initial_lateral_acceleration_mps2: float = _unit("m/s^2", default=math.nan)
+    liftoff_yaw_rate_ratio: float = _unit("", default=math.nan)
+    liftoff_sideslip_change_rad: float = _unit("rad", default=math.nan)
+    liftoff_path_deviation_m: float = _unit("m", default=math.nan)
+    max_steer_correction_rad: float = _unit("rad", default=math.nan)
+    max_yaw_rate_radps: float = _unit("rad/s", default=math.nan)
+    understeer_gradient_degpg: float = _unit("deg/g", default=math.nan)
+    sim_wall_time_s: float = _unit("s", measured=True, default=math.nan)
 
 
 #: The physics numbers of :class:`Summary` (what a re-simulation must reproduce).
@@ -255,6 +266,7 @@ class DriverState(NamedTuple):
     speed_integral_m: float
     error_integral_ms: float
     slip_saturation_integral: float  # 1: no cut
+    held_steer_rad: float  # the steer held from the throttle release on (NaN before)
 
 
 class Sample(NamedTuple):
@@ -271,9 +283,10 @@ class Sample(NamedTuple):
 
 
 @jit
-def _log_row(row, tyre, diff: DiffModel, state, aux, sample: Sample) -> None:
+def _log_row(row, car: VehicleConstants, tyre, diff: DiffModel, state, aux,
+             sample: Sample) -> None:
     """One time-series row; the fx_peak/fy_peak channels are each tyre's pure-slip peak forces
-    at its current load (its friction limit, for the force-saturation figures)."""
+    at its current load on its road (its friction limit, for the force-saturation figures)."""
     vx, vy = state[VX], state[VY]
     row[C_TIME], row[C_X], row[C_Y], row[C_HEADING] = sample.t_s, state[X], state[Y], state[PSI]
     row[C_DISTANCE], row[C_SPEED], row[C_TARGET] = (sample.distance_m, math.hypot(vx, vy),
@@ -292,8 +305,9 @@ def _log_row(row, tyre, diff: DiffModel, state, aux, sample: Sample) -> None:
         row[C_FY + i] = aux[A_FY + i]
         row[C_FZ + i] = aux[A_FZ + i]
         mu_x, mu_y = peak_friction_scalar(tyre, max(aux[A_FZ + i], 1.0))
-        row[C_FX_PEAK + i] = mu_x * max(aux[A_FZ + i], 0.0)
-        row[C_FY_PEAK + i] = mu_y * max(aux[A_FZ + i], 0.0)
+        road = car.road_friction_scale[i]
+        row[C_FX_PEAK + i] = road * mu_x * max(aux[A_FZ + i], 0.0)
+        row[C_FY_PEAK + i] = road * mu_y * max(aux[A_FZ + i], 0.0)
     row[C_TD] = aux[A_TD]
     row[C_TLOCK] = abs(aux[A_TBIAS]) if diff.spool else aux[A_TLOCK]
     row[C_TBIAS] = aux[A_TBIAS]
@@ -333,13 +347,41 @@ def _end_reason(man: ManoeuvreModel, state: np.ndarray, s_m: float, total_length
 
 
 @jit_inline
+def _clutch_step(diff: DiffModel, state, aux, clutch_nm: float, dt_s: float) -> float:
+    """A controlled differential's clutch torque for the next step: its controller sampled at
+    the step start (the previous step's input torque and lateral acceleration, ``aux``, and
+    the wheel speeds) through its actuator; NaN for a passive differential."""
+    if not diff.controlled:
+        return math.nan
+    command = clutch_torque_command_nm(diff, aux[A_TD], state[W_FL] - state[W_FR], aux[A_AY])
+    if math.isnan(clutch_nm):  # the start: the actuator has settled on the command
+        return command
+    return clutch_actuator_torque_nm(clutch_nm, command, diff.actuator_time_constant_s, dt_s)
+
+
+@jit_inline
+def _slip_over_peak(car: VehicleConstants, tyre, aux, wheel: int) -> float:
+    """kappa / kappa_peak of a tyre on its road (the peak at its load, times the road's
+    friction scale: :func:`lsd_core.tyre.road_tyre_forces`)."""
+    return aux[A_KAPPA + wheel] / (car.road_friction_scale[wheel] * peak_slip_ratio_scalar(
+        tyre, max(aux[A_FZ + wheel], 1.0)))
+
+
+@jit_inline
 def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, state, aux,
-                 where, target_mps: float, dt_s: float,
+                 where, target_mps: float, dt_s: float, released: bool,
                  memory: DriverState) -> tuple[Commands, DriverState, float]:
     """The driver sampled at the step start: path steering, PI throttle with slip
     saturation (on the previous step's slips, ``aux``), gear; ``where`` is the car's own
-    projection on the path (s, lateral error, path heading, curvature). Returns the commands,
-    the driver's memory and the throttle the slip saturation cut."""
+    projection on the path (s, lateral error, path heading, curvature). Once ``released``,
+    the throttle is closed and the steer (as it was at the release) and the gear are held.
+    Returns the commands (no clutch command: NaN), the driver's memory and the throttle the
+    slip saturation cut."""
+    if released:
+        held = state[STEER] if math.isnan(memory.held_steer_rad) else memory.held_steer_rad
+        return (Commands(held, 0.0, car.overall_ratios[memory.gear], math.nan),
+                DriverState(memory.gear, memory.speed_integral_m, memory.error_integral_ms,
+                            memory.slip_saturation_integral, held), 0.0)
     s, e, _, _ = where
     speed = math.hypot(state[VX], state[VY])
     steer_cmd = path_steer_rad(path, gains, car.wheelbase_m, speed,
@@ -353,19 +395,23 @@ def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, st
     if abs(steer_cmd) < gains.steer_limit_rad and limited == steer_cmd:
         error_integral += (e - error_integral / gains.path_error_integral_time_s) * dt_s
     steer_cmd = limited
-    slip_over_peak = max(aux[A_KAPPA] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ], 1.0)),
-                         aux[A_KAPPA + 1] / peak_slip_ratio_scalar(tyre, max(aux[A_FZ + 1],
-                                                                             1.0)))
-    saturation, scale = slip_saturation_scale(memory.slip_saturation_integral, slip_over_peak,
-                                              gains.slip_saturation_gain,
-                                              gains.slip_saturation_rate_per_s, dt_s)
+    over_left, over_right = _slip_over_peak(car, tyre, aux, 0), _slip_over_peak(car, tyre, aux, 1)
+    # the loop gain from throttle to kappa / kappa_peak grows as 1 / mu^2 on a slippery road
+    # (the drive torque beyond traction relative to it, and kappa_peak ~ mu): the saturation's
+    # gains scale with the square of the friction under the wheel it acts on, as a traction
+    # control adapts its gains to the road (on split friction unscaled gains limit-cycle)
+    road = car.road_friction_scale[0 if over_left >= over_right else 1] ** 2
+    saturation, scale = slip_saturation_scale(memory.slip_saturation_integral,
+                                              max(over_left, over_right),
+                                              road * gains.slip_saturation_gain,
+                                              road * gains.slip_saturation_rate_per_s, dt_s)
     throttle, integral, cut = throttle_update(target_mps - speed, memory.speed_integral_m, dt_s,
                                               gains.speed_kp_per_mps, gains.speed_ki_per_m,
                                               gains.speed_integral_band_mps, scale)
     gear = select_gear(memory.gear, 0.5 * (state[W_FL] + state[W_FR]), car.overall_ratios,
                        gains.upshift_radps, gains.downshift_radps)
-    return (Commands(steer_cmd, throttle, car.overall_ratios[gear]),
-            DriverState(gear, integral, error_integral, saturation), cut)
+    return (Commands(steer_cmd, throttle, car.overall_ratios[gear], math.nan),
+            DriverState(gear, integral, error_integral, saturation, math.nan), cut)
 
 
 @jit_inline
@@ -414,7 +460,9 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     work = Workspace(np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
                      np.empty(N_STATE), np.empty(N_STATE), np.empty(N_AUX), np.empty(N_AUX))
     aux, log, events = work.aux, out.log, out.events
-    memory = DriverState(start.gear, start.speed_integral_m, start.error_integral_ms, 1.0)
+    memory = DriverState(start.gear, start.speed_integral_m, start.error_integral_ms, 1.0,
+                         math.nan)
+    clutch = math.nan
     # a start with the driven pair at two speeds is slipping (the faster wheel's way)
     mode = STUCK if state[W_FL] == state[W_FR] else (
         LEFT_FASTER if state[W_FL] > state[W_FR] else RIGHT_FASTER)
@@ -424,7 +472,7 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     finish_time, peak_ay, limit_ay, max_error = math.nan, 0.0, math.nan, 0.0
     # slip state for the first throttle sample
     derivatives(car, tyre, diff, state, Commands(state[STEER], 0.0, car.overall_ratios[
-        start.gear]), mode, work.k1, aux)
+        start.gear], math.nan), mode, work.k1, aux)
     n_eval = 1
     step = 0
     for step in range(stepping.max_steps + 1):
@@ -438,12 +486,14 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
         target = man.start_speed_mps + man.acceleration_request_mps2 * max(
             0.0, t - man.hold_time_s)
         end = _end_reason(man, state, s, total_length, step == stepping.max_steps)
+        if end == RUNNING and t >= man.end_time_s:
+            end = END_TIME
         if end == RUNNING and not holding:
             if abs(e) > man.end_path_error_m:
                 end = LIMIT_PATH
             else:
                 max_error = max(max_error, abs(e))
-                if abs(e) > man.fail_path_error_m:
+                if abs(e) > man.fail_path_error_m and t < man.release_time_s:
                     end = FAIL_PATH
                 elif target - math.hypot(state[VX], state[VY]) > man.speed_shortfall_mps:
                     end = LIMIT_SPEED
@@ -452,7 +502,10 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
         if end != RUNNING:
             break
         commands, new_memory, cut = _driver_step(path, gains, car, tyre, state, aux, where,
-                                                 target, dt, memory)
+                                                 target, dt, t >= man.release_time_s, memory)
+        clutch = _clutch_step(diff, state, aux, clutch, dt)
+        commands = Commands(commands.steer_rad, commands.throttle, commands.overall_ratio,
+                            clutch)
         if new_memory.gear != memory.gear:
             n_events = _record(events, n_events, t, EV_GEAR, new_memory.gear + 1)
         memory = new_memory
@@ -466,7 +519,7 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
         if not holding:
             limit_ay = abs(aux[A_AY]) if math.isnan(limit_ay) else max(limit_ay, abs(aux[A_AY]))
         if step % stepping.log_every == 0 and n_log < log.shape[0]:
-            _log_row(log[n_log], tyre, diff, state, aux,
+            _log_row(log[n_log], car, tyre, diff, state, aux,
                      Sample(t, s, e, target, commands.throttle, cut, memory.gear, mode))
             n_log += 1
         _rk4_step(car, tyre, diff, state, commands, mode, dt, work)
@@ -486,15 +539,21 @@ def _start(car: VehicleConstants, tyre: MagicFormula, diff: DiffModel, driver: D
     with the driver's integrals set so its first commands hold it (bumpless start)."""
     speed = manoeuvre.start_speed_mps
     try:
-        gear = starting_gear(speed / car.wheel_radius_m, car.overall_ratios, driver.upshift_rpm)
+        gear = max(starting_gear(speed / car.wheel_radius_m, car.overall_ratios,
+                                 driver.upshift_rpm), manoeuvre.lowest_gear)
     except ValueError as err:
-        raise ParameterError(manoeuvre.start_speed_key, speed,
-                             f"must be a speed the gearing reaches ({err})") from None
+        raise ParameterError(manoeuvre.start_speed_key, manoeuvre.start_value,
+                             f"must give a speed the gearing reaches ({err})") from None
     ratio = car.overall_ratios[gear]
     state, throttle = steady_straight_state(car, tyre, speed, ratio)
-    throttle = manoeuvre.start_state(car, tyre.coefficients, diff, state, ratio, throttle)
+    try:
+        throttle = manoeuvre.start_state(car, tyre.coefficients, diff, state, ratio, throttle)
+    except ValueError as err:
+        raise ParameterError(manoeuvre.start_speed_key, manoeuvre.start_value,
+                             f"must give a start the car can hold on this path ({err}: "
+                             "beyond its steady limit)") from None
     if not 0.0 <= throttle <= 1.0:
-        raise ParameterError(manoeuvre.start_speed_key, speed,
+        raise ParameterError(manoeuvre.start_speed_key, manoeuvre.start_value,
                              f"needs throttle {throttle:.2f} in gear {gear + 1} to hold on a "
                              "straight; must be a speed the engine can hold (throttle 0..1)")
     integral = throttle / driver.speed_ki_per_m if driver.speed_ki_per_m > 0 else 0.0
@@ -517,7 +576,7 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
                              "gives no longitudinal relaxation length (PTX1 = 0); the "
                              "simulation needs the MF 5.2 transient coefficients PTX1-3")
     car = vehicle.constants(tyre.unloaded_radius_m, tyre.vx_low_mps,
-                            driver.steer_time_constant_s)
+                            driver.steer_time_constant_s, manoeuvre.road_friction_scale())
     diff_model = diff.model()
     start = _start(car, tyre, diff_model, driver, manoeuvre)
     man = manoeuvre.model()
@@ -528,14 +587,19 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
      max_error) = _run(car, tyre.coefficients, diff_model, manoeuvre.path(), driver.gains(),
                        man, Stepping(solver.dt_s, solver.log_every, max_steps), start, out)
     wall = time.perf_counter() - wall
-    ok = end in (FINISHED, LIMIT_PATH, LIMIT_SPEED)
-    summary = Summary(
-        status="ok" if ok else "failed", error=REASONS[end],
-        manoeuvre_time_s=finish_time if man.finishes_at_path_end and ok else math.nan,
-        peak_lateral_acceleration_mps2=peak_ay,
-        lateral_acceleration_limit_mps2=math.nan if man.finishes_at_path_end else limit_ay,
-        max_path_error_m=max_error, end_time_s=steps * solver.dt_s, sim_wall_time_s=wall)
+    ok = end in OK_ENDS
     channels = {c.name: out.log[:n_log, k].astype(c.dtype) for k, c in enumerate(CHANNELS)}
+    numbers = {
+        "manoeuvre_time_s": finish_time if man.finishes_at_path_end and ok else math.nan,
+        "peak_lateral_acceleration_mps2": peak_ay,
+        # a limit is what a test that runs to one reports (the skid pan, the steady circle)
+        "lateral_acceleration_limit_mps2": (limit_ay if math.isfinite(man.end_path_error_m)
+                                            else math.nan),
+        "max_path_error_m": max_error, "end_time_s": steps * solver.dt_s}
+    if ok:
+        numbers.update(manoeuvre.measures(channels))
+    summary = Summary(status="ok" if ok else "failed", error=REASONS[end],
+                      sim_wall_time_s=wall, **numbers)
     return SimulationResult(
         channels=channels,
         events=[(float(t), EVENT_NAMES[int(code)], int(v))

@@ -66,6 +66,8 @@ _MF61_KEYS = _names(
 _SCALING_KEYS = _names(
     "LFZO LCX LMUX LEX LKX LHX LVX LCY LMUY LEY LKY LHY LVY LTR LRES LXAL LYKA LVYKA LS "
     "LKYC LKZC LMUV LGAX LGAY LGAZ LSGKP")
+#: Scaling factors that may be 0: it switches their term off.
+_MAY_BE_ZERO = ("LMUV", "LHX", "LHY", "LVX", "LVY")
 #: Coefficients 0 when absent: QBZ6 (MF 6.1 added it; older writers omit it) and the MF 5.2
 #: longitudinal relaxation length PTX1-3 (MF 6.1 files may leave it to the carcass stiffness).
 _OPTIONAL_ZERO_KEYS = _names("QBZ6 PTX1 PTX2 PTX3")
@@ -481,6 +483,25 @@ def mounted_tyre_forces(p, fz_n: float, kappa: float, alpha_rad: float, gamma_ra
     return mf_forces_scalar(p, fz_n, kappa, alpha_rad, gamma_rad, vx_mps)
 
 
+@jit_inline
+def road_tyre_forces(p, friction_scale: float, fz_n: float, kappa: float, alpha_rad: float,
+                     gamma_rad: float, vx_mps: float,
+                     mirrored: bool) -> tuple[float, float, float]:
+    """:func:`mounted_tyre_forces` on a road of ``friction_scale`` times the file's friction.
+
+    The similarity method (Pacejka, *Tyre and Vehicle Dynamics*, 3rd ed., 2012, Ch. 4): on a
+    surface of friction ratio m = mu / mu_0 the characteristic keeps its slip stiffnesses and
+    scales its peak, F(kappa, alpha) = m F_0(kappa / m, atan(tan(alpha) / m)) (Mz likewise), so
+    the peak moves to m times the slip. m = 1 is the file's road, to the bit.
+    """
+    if friction_scale == 1.0:
+        return mounted_tyre_forces(p, fz_n, kappa, alpha_rad, gamma_rad, vx_mps, mirrored)
+    fx, fy, mz = mounted_tyre_forces(p, fz_n, kappa / friction_scale,
+                                     math.atan(math.tan(alpha_rad) / friction_scale),
+                                     gamma_rad, vx_mps, mirrored)
+    return friction_scale * fx, friction_scale * fy, friction_scale * mz
+
+
 @jit
 def _peak_argument(c: float, e: float) -> float:
     """x where the Magic Formula peaks: C atan(phi) = pi/2, i.e. phi = tan(pi / (2 C))
@@ -653,9 +674,11 @@ class MagicFormula:
                 raise ParameterError(f"tyre.scaling.{name}", value,
                                      "unknown scaling factor; known are "
                                      + ", ".join(_SCALING_KEYS))
-            # 0 < lambda <= 10 (LMUV, the speed-dependent friction decay, may be 0)
+            # 0 < lambda <= 10; 0 is allowed where it switches a term off: LMUV (the
+            # speed-dependent friction decay) and the shifts LHX, LHY, LVX, LVY (the fitted
+            # ply-steer and conicity offsets)
             checked[name] = check_number(f"tyre.scaling.{name}", value, 0.0, 10.0,
-                                         low_open=name != "LMUV")
+                                         low_open=name not in _MAY_BE_ZERO)
         return MagicFormula(self.coefficients._replace(**checked), self.source)
 
     @property

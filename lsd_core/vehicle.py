@@ -24,7 +24,8 @@ Model (after the 8-DOF handling model of [PAPER] Sec. 3 and its ref. [12]):
 - Engine: T = throttle T_full(n) + (1 - throttle) T_coast(n), linear in the rpm table; above
   the table's last speed the rev limiter cuts the fuel (coast torque). Closed throttle gives the
   coast (engine braking) torque, so the coast ramp of a plate differential is exercised.
-- Tyres: :func:`lsd_core.tyre.mounted_tyre_forces`, slip from the wheel-centre velocities
+- Tyres: :func:`lsd_core.tyre.road_tyre_forces` (the road's friction under each wheel set
+  by the manoeuvre), slip from the wheel-centre velocities
   (yaw rate, track, steer angle); both front wheels steer by the road wheel angle (parallel
   steer); zero camber. Rolling radius = the tyre's unloaded radius. The longitudinal slip
   lags the kinematic one over the tyre's relaxation length (a state per tyre,
@@ -47,8 +48,8 @@ from lsd_core.tyre import (
     MagicFormula,
     longitudinal_relaxation_length_m,
     mf_forces_scalar,
-    mounted_tyre_forces,
     relaxed_slip_rate,
+    road_tyre_forces,
     slip_quantities,
 )
 from lsd_core.units import GRAVITY_MPS2, RADPS_PER_RPM
@@ -105,14 +106,18 @@ class VehicleConstants(NamedTuple):
     engine_full_load_nm: tuple[float, ...]
     engine_coast_nm: tuple[float, ...]
     overall_ratios: tuple[float, ...]
+    # The road under each wheel (FL FR RL RR), set by the manoeuvre: its friction over the
+    # tyre file's (lsd_core.tyre.road_tyre_forces)
+    road_friction_scale: tuple[float, float, float, float]
 
 
 class Commands(NamedTuple):
-    """The driver's commands, held over an integration step."""
+    """The driver's and the differential controller's commands, held over a step."""
 
     steer_rad: float  # road wheel angle commanded (reached through the steering lag)
     throttle: float  # 0..1
     overall_ratio: float  # engine-to-wheel ratio of the engaged gear
+    clutch_torque_nm: float  # a controlled differential's clutch torque (others: unused)
 
 
 @dataclass(frozen=True)
@@ -223,9 +228,11 @@ class VehicleParams:
         object.__setattr__(self, name, values)
         return values
 
-    def constants(self, wheel_radius_m: float, vx_low_mps: float,
-                  steer_time_constant_s: float) -> VehicleConstants:
-        """The SI constants of the compiled model, derived from these parameters."""
+    def constants(self, wheel_radius_m: float, vx_low_mps: float, steer_time_constant_s: float,
+                  road_friction_scale: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+                  ) -> VehicleConstants:
+        """The SI constants of the compiled model, derived from these parameters (and the
+        road's friction under each wheel)."""
         m = self.mass_kg
         unsprung = self.unsprung_mass_front_kg + self.unsprung_mass_rear_kg
         sprung = m - unsprung
@@ -265,7 +272,8 @@ class VehicleParams:
             engine_full_load_nm=self.engine_full_load_torque_nm,
             engine_coast_nm=self.engine_coast_torque_nm,
             overall_ratios=tuple(float(v) for v in np.array(self.gear_ratios)
-                                 * self.final_drive_ratio))
+                                 * self.final_drive_ratio),
+            road_friction_scale=tuple(float(v) for v in road_friction_scale))
 
 
 
@@ -411,7 +419,8 @@ def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray, aux: np.ndarray,
         dstate[KAPPA_FL + i] = relaxed_slip_rate(vcx, state[W_FL + i], c.wheel_radius_m,
                                                  c.vx_low_mps, kappa,
                                                  longitudinal_relaxation_length_m(tyre, fz))
-        fx, fy, mz = mounted_tyre_forces(tyre, fz, kappa, alpha, 0.0, vcx, i % 2 == 1)
+        fx, fy, mz = road_tyre_forces(tyre, c.road_friction_scale[i], fz, kappa, alpha, 0.0, vcx,
+                                      i % 2 == 1)
         aux[A_KAPPA + i], aux[A_ALPHA + i], aux[A_FX + i], aux[A_FY + i] = kappa, alpha, fx, fy
         fxb = fx * cos_d - fy * sin_d
         fyb = fx * sin_d + fy * cos_d
@@ -472,7 +481,7 @@ def derivatives(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
     t_case = case_torque_nm(c, ratio, engine_torque_nm(c, engine_speed, commands.throttle))
     t_d, t_lock, t_bias, acc_fl, acc_fr = axle_torques(
         diff, t_case, road_fl, road_fr, state[W_FL] - state[W_FR], c.wheel_inertia_kgm2,
-        c.engine_inertia_kgm2 * ratio * ratio, lock_mode)
+        c.engine_inertia_kgm2 * ratio * ratio, lock_mode, commands.clutch_torque_nm)
     dstate[W_FL] = acc_fl
     dstate[W_FR] = acc_fr
     dstate[W_RL] = aux[A_TROAD + 2] / c.wheel_inertia_kgm2
@@ -576,8 +585,8 @@ def steady_turn_state(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndar
         state[AXF], state[AYF] = -vy * yaw_rate, state[VX] * yaw_rate
         state[PHI] = ms_hs * state[AYF] / (roll_stiffness - ms_hs * GRAVITY_MPS2)
         settle_slips(c, state)
-        derivatives(c, tyre, diff, state, Commands(steer, throttle, overall_ratio), mode,
-                    dstate, aux)
+        derivatives(c, tyre, diff, state, Commands(steer, throttle, overall_ratio, math.nan),
+                    mode, dstate, aux)
         rows = [VY, R, VX, W_FL] + ([] if mode == STUCK else [W_FR]) + [W_RL, W_RR]
         return dstate[np.array(rows)]
 
@@ -595,17 +604,23 @@ def steady_turn_state(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndar
 
 def _newton(balance, mode: int, x: np.ndarray) -> np.ndarray:
     """Newton's method with a forward-difference Jacobian on ``balance(x, mode)`` (steps:
-    1e-5 m/s and 1e-6 rad for v_y and steer, 1e-4 rad/s for wheel speeds, 1e-5 of throttle)."""
+    1e-5 m/s and 1e-6 rad for v_y and steer, 1e-4 rad/s for wheel speeds, 1e-5 of throttle).
+
+    No convergence in 20 iterations (a circle beyond the car's steady limit) is a ValueError.
+    """
     steps = np.array([1e-5, 1e-6] + [1e-4] * (x.size - 3) + [1e-5])
     for _ in range(20):
-        f = balance(x, mode)
-        jacobian = np.column_stack([(balance(x + np.eye(x.size)[k] * steps[k], mode) - f)
-                                    / steps[k] for k in range(x.size)])
-        dx = np.linalg.solve(jacobian, -f)
+        try:
+            f = balance(x, mode)
+            jacobian = np.column_stack([(balance(x + np.eye(x.size)[k] * steps[k], mode) - f)
+                                        / steps[k] for k in range(x.size)])
+            dx = np.linalg.solve(jacobian, -f)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+            break
         x = x + dx
         if np.all(np.abs(dx) <= steps):
-            break
-    return x
+            return x
+    raise ValueError("no steady state: the steady-turn solver did not converge")
 
 
 def settle_slips(c: VehicleConstants, state: np.ndarray) -> None:

@@ -33,7 +33,7 @@ PAPER_DIFFS = tuple(pd.read_csv(REFERENCE / "paper_table1.csv", comment="#", nro
 T_D_PLOT_NM = 1500.0  # input torque range of the characteristic plots (~ first-gear maximum)
 #: One colour per differential, used by every figure.
 DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc": "#2ca02c",
-                "vcp": "#9467bd"}
+                "vcp": "#9467bd", "torsen": "#ff7f0e", "active": "#17becf"}
 
 
 @dataclass
@@ -472,7 +472,10 @@ CAPTIONS = {
 }
 
 
-def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path) -> Path:
+def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
+               sections: tuple[str, ...] = ()) -> Path:
+    """The report page: Table 1, the skid pan limits, the figures, then ``sections`` (the
+    standard tests' HTML parts), the gaps and the provenance."""
     esc = html.escape
     parts = ["<!doctype html><html><head><meta charset='utf-8'><title>lsd-study report"
              "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
@@ -489,6 +492,7 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path) -> Path
     for name, caption in CAPTIONS.items():
         parts.append(f"<figure><img src='{name}.png' width='100%'><figcaption>"
                      f"{esc(caption)}</figcaption></figure>")
+    parts.extend(sections)
     parts.append("<h2>Missing, failed and corrupt runs</h2>")
     gaps = sorted(set(study.gaps))
     parts.append("<ul>" + "".join(f"<li class='gap'>{esc(g)}</li>" for g in gaps) + "</ul>"
@@ -535,7 +539,11 @@ def write_report(dirs: list[Path], out: Path) -> list[Path]:
     tables = write_tables(study, out)
     written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
                                   "skidpan_limits.csv", "skidpan_limits.md")]
-    written.append(write_html(study, tables, out))
+    from pipeline import report_tests  # its sections build on this module's figures
+
+    sections = report_tests.write_sections(study, out)
+    written += [path for section in sections for path in section.paths]
+    written.append(write_html(study, tables, out, tuple(s.html for s in sections)))
     for gap in sorted(set(study.gaps)):
         warnings.warn(gap, stacklevel=1)
     return written

@@ -234,7 +234,16 @@ def read_table(path: Path, checksum: str | None = None) -> pa.Table:
 
 
 def link_or_copy(source: Path, target: Path) -> None:
-    """Place ``source`` at ``target`` atomically (hard link where possible, else a copy)."""
+    """Place ``source`` at ``target`` atomically (hard link where possible, else a copy).
+
+    A target that already is ``source`` (a rerun's cache hit) is left alone: renaming a hard
+    link onto another link of the same file does nothing (POSIX rename), which would leave
+    the temporary link behind.
+    """
+    with contextlib.suppress(OSError):
+        if target.exists() and os.path.samefile(source, target):
+            return
+
     def place(tmp: Path) -> None:
         tmp.unlink()
         try:

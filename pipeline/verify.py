@@ -61,6 +61,8 @@ def verify_run(job_dir: Path, tolerance: float) -> tuple[bool, str, float, str]:
         if diff > worst_diff or worst == "-":
             worst, worst_diff = name, diff
     for name in SUMMARY_NUMBERS:
+        if name not in result_row:  # a number the stored run predates
+            continue
         a, b = result_row[name], getattr(result.summary, name)
         diff = 0.0 if (math.isnan(a) and math.isnan(b)) else abs(a - b)
         if diff > worst_diff:

@@ -23,8 +23,9 @@ def test_every_diff_option_composes_and_builds(compose_cfg, kind):
     cfg = compose_cfg(f"diff={kind}")
     diff = differential_from_config(cfg.diff)
     assert diff.kind == kind
-    assert (getattr(diff, "plate", None) is not None) == (kind in ("plate", "vcp"))
+    assert (getattr(diff, "plate", None) is not None) == (kind in ("plate", "vcp", "active"))
     assert (getattr(diff, "viscous", None) is not None) == (kind in ("vc", "vcp"))
+    assert all(getattr(diff, part) is not None for part in type(diff).parts)
 
 
 def test_vcp_is_the_plate_and_vc_options_together(compose_cfg):
@@ -109,7 +110,7 @@ def test_characteristics_stored_as_the_simulation_tables(tmp_path):
         assert a.read_bytes() == b.read_bytes()
     storage.load_provenance(tmp_path / "a")
     tables = pq.read_table(tmp_path / "a" / "locking_tables.parquet").to_pandas()
-    assert set(tables["diff"]) == {"open", "plate", "vc", "vcp"}  # the spool has no table
+    assert set(tables["diff"]) == set(KINDS) - {"locked"}  # the spool has no table
     vcp = configured_differentials()["vcp"].table()
     stored = tables[tables["diff"] == "vcp"]["t_lock_nm"].to_numpy()
     assert np.array_equal(stored, vcp.t_lock_nm.ravel())

@@ -91,6 +91,11 @@ def test_rerun_hits_the_cache_and_force_recomputes(sweep):
     assert row["manoeuvre_time_s"] == first[0]["manoeuvre_time_s"]
     assert "cache hit" not in forced.stderr
     assert len(list((tmp / "store").glob("[!.]*"))) == 4
+    # the same sweep again into its own folder: its files are already the stored ones, and
+    # no temporary file is left behind (renaming a link onto itself would not remove it)
+    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *GRIP,
+         f"hydra.sweep.dir={tmp / 'again'}"], tmp)
+    assert not list(tmp.rglob("*.tmp"))
 
 
 @pytest.mark.parametrize("damage", ["truncate", "alter"])
@@ -250,9 +255,16 @@ def test_run_id_follows_physics_not_paths():
 
 
 def test_experiment_presets_compose_their_sweeps():
+    from pipeline.schema import register
+
+    register()  # the structured schemas, as run.py and pipeline.build do
+    seven = "open,locked,plate,vc,vcp,torsen,active"
     for name, sweep in (("table1", {"diff": "open,locked,plate,vc,vcp",
                                     "manoeuvre.speed_mps": "15.0,27.5,28.0"}),
-                        ("skidpan", {"diff": "open,locked,plate,vc,vcp"})):
+                        ("skidpan", {"diff": "open,locked,plate,vc,vcp"}),
+                        ("liftoff", {"diff": seven, "manoeuvre.initial_lateral_acceleration_mps2":
+                                     "range(4.0,15.0,1.0)"}),
+                        ("split_mu", {"diff": seven}), ("steady_circle", {"diff": seven})):
         from hydra import compose, initialize_config_dir
         from hydra.core.global_hydra import GlobalHydra
 
@@ -261,4 +273,4 @@ def test_experiment_presets_compose_their_sweeps():
             cfg = compose("config", overrides=[f"+experiment={name}"],
                           return_hydra_config=True)
         assert dict(cfg.hydra.sweeper.params) == sweep
-        assert cfg.manoeuvre.kind == ("corner" if name == "table1" else "skidpan")
+        assert cfg.manoeuvre.kind == {"table1": "corner"}.get(name, name)

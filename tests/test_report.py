@@ -157,3 +157,36 @@ def test_notebook_runs_on_a_sweep(study, monkeypatch):
     printed = "".join(o.get("text", "") for c in stored.cells if c.cell_type == "code"
                       for o in c.get("outputs", []))
     assert "manoeuvre time (s): open" in printed
+
+
+@pytest.fixture(scope="module")
+def standard_tests(tmp_path_factory):
+    """Small sweeps of the three tests beyond the paper."""
+    tmp = tmp_path_factory.mktemp("standard")
+    store = f"store_dir={tmp / 'store'}"
+    run_py("run.py", "-m", "diff=open,torsen", "manoeuvre=split_mu", store,
+           f"hydra.sweep.dir={tmp / 'split_mu'}")
+    run_py("run.py", "-m", "diff=open,locked", "manoeuvre=liftoff",
+           "manoeuvre.initial_lateral_acceleration_mps2=6,12", store,
+           f"hydra.sweep.dir={tmp / 'liftoff'}")
+    run_py("run.py", "-m", "diff=open", "manoeuvre=steady_circle", store,
+           f"hydra.sweep.dir={tmp / 'steady_circle'}")
+    return tmp
+
+
+def test_report_sections_of_the_standard_tests(standard_tests):
+    """Each test's section: its figures, and a table holding the stored numbers exactly."""
+    sweeps = [standard_tests / n for n in ("split_mu", "liftoff", "steady_circle")]
+    written = {p.name for p in report.write_report(sweeps, standard_tests / "report")}
+    for name in ("liftoff_reaction", "liftoff_traces", "split_mu", "steady_circle"):
+        assert {f"{name}.png", f"{name}.svg"} <= written
+    out = standard_tests / "report"
+    for test, column in (("split_mu", "manoeuvre_time_s"),
+                         ("liftoff", "liftoff_yaw_rate_ratio"),
+                         ("steady_circle", "understeer_gradient_degpg")):
+        stored = pq.read_table(standard_tests / test / "summary.parquet").to_pandas()
+        table = pd.read_csv(out / f"{test}.csv")
+        assert sorted(table[column]) == sorted(stored[column]), test
+    page = (out / "report.html").read_text()
+    assert "Lift-off in a turn (ISO 9816)" in page and "Split-friction acceleration" in page
+    assert "<img src='steady_circle.png'" in page

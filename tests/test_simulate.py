@@ -254,7 +254,7 @@ def test_one_integration_step_is_classical_rk4():
     state, _ = steady_straight_state(car, run_in.tyre, 27.5, car.overall_ratios[3])
     state[VY], state[R], state[STEER] = -0.3, 0.2, 0.04
     tyre, diff, dt = run_in.tyre.coefficients, run_in.diff.model(), 0.0025
-    commands = Commands(0.05, 0.8, car.overall_ratios[3])
+    commands = Commands(0.05, 0.8, car.overall_ratios[3], math.nan)
 
     def f(x):
         dx, aux = np.empty(N_STATE), np.empty(N_AUX)

@@ -7,17 +7,21 @@ Adding a model: its module here (a :class:`lsd_core.differential.Differential` s
 from __future__ import annotations
 
 from lsd_core.differential import Differential
+from lsd_core.differentials.active import ActiveDifferential, ActiveParams
 from lsd_core.differentials.locked import LockedDifferential
 from lsd_core.differentials.open import OpenDifferential
 from lsd_core.differentials.plate import PlateDifferential, PlateParams
+from lsd_core.differentials.torsen import TorsenDifferential, TorsenParams
 from lsd_core.differentials.vcp import VcpDifferential
 from lsd_core.differentials.viscous import ViscousDifferential, ViscousParams
 
 DIFFERENTIALS: dict[str, type[Differential]] = {
     cls.kind: cls for cls in (OpenDifferential, LockedDifferential, PlateDifferential,
-                              ViscousDifferential, VcpDifferential)}
+                              ViscousDifferential, VcpDifferential, TorsenDifferential,
+                              ActiveDifferential)}
 KINDS = tuple(DIFFERENTIALS)
 
-__all__ = ["DIFFERENTIALS", "KINDS", "LockedDifferential", "OpenDifferential",
-           "PlateDifferential", "PlateParams", "VcpDifferential", "ViscousDifferential",
+__all__ = ["DIFFERENTIALS", "KINDS", "ActiveDifferential", "ActiveParams",
+           "LockedDifferential", "OpenDifferential", "PlateDifferential", "PlateParams",
+           "TorsenDifferential", "TorsenParams", "VcpDifferential", "ViscousDifferential",
            "ViscousParams"]

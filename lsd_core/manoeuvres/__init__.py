@@ -8,10 +8,15 @@ from __future__ import annotations
 
 from lsd_core.manoeuvre import Manoeuvre
 from lsd_core.manoeuvres.corner import CornerManoeuvre
+from lsd_core.manoeuvres.liftoff import LiftoffManoeuvre
 from lsd_core.manoeuvres.skidpan import SkidpanManoeuvre
+from lsd_core.manoeuvres.split_mu import SplitMuManoeuvre
+from lsd_core.manoeuvres.steady_circle import SteadyCircleManoeuvre
 
 MANOEUVRES: dict[str, type[Manoeuvre]] = {
-    cls.kind: cls for cls in (CornerManoeuvre, SkidpanManoeuvre)}
+    cls.kind: cls for cls in (CornerManoeuvre, SkidpanManoeuvre, LiftoffManoeuvre,
+                              SplitMuManoeuvre, SteadyCircleManoeuvre)}
 KINDS = tuple(MANOEUVRES)
 
-__all__ = ["KINDS", "MANOEUVRES", "CornerManoeuvre", "SkidpanManoeuvre"]
+__all__ = ["KINDS", "MANOEUVRES", "CornerManoeuvre", "LiftoffManoeuvre", "SkidpanManoeuvre",
+           "SplitMuManoeuvre", "SteadyCircleManoeuvre"]

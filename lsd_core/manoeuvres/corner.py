@@ -54,4 +54,4 @@ class CornerManoeuvre(Manoeuvre):
             start_speed_mps=self.speed_mps, acceleration_request_mps2=0.0, hold_time_s=0.0,
             fail_path_error_m=self.max_path_error_m, end_path_error_m=math.inf,
             speed_shortfall_mps=math.inf, finishes_at_path_end=True,
-            time_limit_s=self.time_limit_s)
+            time_limit_s=self.time_limit_s, release_time_s=math.inf, end_time_s=math.inf)

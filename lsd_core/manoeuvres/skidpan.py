@@ -64,7 +64,7 @@ class SkidpanManoeuvre(Manoeuvre):
             hold_time_s=self.hold_time_s, fail_path_error_m=math.inf,
             end_path_error_m=self.path_error_limit_m,
             speed_shortfall_mps=self.speed_shortfall_mps, finishes_at_path_end=False,
-            time_limit_s=self.time_limit_s)
+            time_limit_s=self.time_limit_s, release_time_s=math.inf, end_time_s=math.inf)
 
     def start_state(self, car: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
                     overall_ratio: float, throttle: float) -> float:

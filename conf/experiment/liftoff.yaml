@@ -1,0 +1,12 @@
+# @package _global_
+# Lift-off in a turn (ISO 9816, constant radius) for the seven differentials, from 4 m/s^2 of
+# initial lateral acceleration to near the limit in 1 m/s^2 steps (77 runs; a level a car
+# cannot hold is a failed row). python run.py -m +experiment=liftoff
+defaults:
+  - override /manoeuvre: liftoff
+
+hydra:
+  sweeper:
+    params:
+      diff: open,locked,plate,vc,vcp,torsen,active
+      manoeuvre.initial_lateral_acceleration_mps2: range(4.0,15.0,1.0)
