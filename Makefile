@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run results test verify clean
+.PHONY: run results standard test verify clean
 
 PLUGIN := pipeline/hydra_plugin
 
@@ -31,6 +31,17 @@ run: $(STAMP)  ## the main job: the paper study and its report
 results: run  ## the paper study, then the README's figures into docs/results/
 	mkdir -p docs/results
 	cp $(STUDY)/report/fig06.png $(STUDY)/report/fig10.png docs/results/
+
+STANDARD := outputs/standard
+
+# Beyond the paper (docs/standard_tests.md): lift-off, split friction and the steady circle for
+# the seven differentials, and their report.
+standard: $(STAMP)  ## the three standard tests and their report
+	-$(BIN)/python run.py -m +experiment=liftoff hydra.sweep.dir=$(STANDARD)/liftoff
+	-$(BIN)/python run.py -m +experiment=split_mu hydra.sweep.dir=$(STANDARD)/split_mu
+	-$(BIN)/python run.py -m +experiment=steady_circle hydra.sweep.dir=$(STANDARD)/steady_circle
+	$(BIN)/python -m pipeline.report $(STANDARD)/liftoff $(STANDARD)/split_mu \
+		$(STANDARD)/steady_circle --out $(STANDARD)/report
 
 verify: $(STAMP)  ## re-simulate the stored paper study and compare it bit for bit
 	$(BIN)/python -m pipeline.verify $(STUDY)/table1

@@ -31,6 +31,8 @@ REFERENCE = Path(__file__).resolve().parent / "reference"
 #: The differentials of the paper's study (the columns of its Table 1), in its order.
 PAPER_DIFFS = tuple(pd.read_csv(REFERENCE / "paper_table1.csv", comment="#", nrows=0).columns[2:])
 T_D_PLOT_NM = 1500.0  # input torque range of the characteristic plots (~ first-gear maximum)
+#: The manoeuvres of the paper's study (its figures and tables).
+PAPER_MANOEUVRES = ("corner", "skidpan")
 #: One colour per differential, used by every figure.
 DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc": "#2ca02c",
                 "vcp": "#9467bd", "torsen": "#ff7f0e", "active": "#17becf"}
@@ -474,24 +476,16 @@ CAPTIONS = {
 
 def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
                sections: tuple[str, ...] = ()) -> Path:
-    """The report page: Table 1, the skid pan limits, the figures, then ``sections`` (the
-    standard tests' HTML parts), the gaps and the provenance."""
+    """The report page: Table 1, the skid pan limits and the figures (when ``tables`` holds
+    the paper study's), then ``sections`` (the standard tests' HTML parts), the gaps and the
+    provenance."""
     esc = html.escape
     parts = ["<!doctype html><html><head><meta charset='utf-8'><title>lsd-study report"
              "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
              "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 6px}"
              ".gap{color:#b00000}</style></head><body><h1>lsd-study report</h1>"]
-    parts.append("<h2>Table 1: constant-velocity corner</h2><p>Each cell: ours (paper, "
-                 "ours - paper).</p>" + _html_table(["", *PAPER_DIFFS], _wide(tables["table1"])))
-    sp = tables["skidpan"]
-    parts.append("<h2>Skid pan lateral acceleration limits (m/s^2)</h2>" + _html_table(
-        ["diff", "ours", "paper", "ours - paper"],
-        [[r.diff, _cell(r.ours, 2), "not stated" if math.isnan(r.paper) else f"{r.paper:.1f}",
-          "-" if math.isnan(r.difference) else f"{r.difference:+.2f}"]
-         for r in sp.itertuples()]))
-    for name, caption in CAPTIONS.items():
-        parts.append(f"<figure><img src='{name}.png' width='100%'><figcaption>"
-                     f"{esc(caption)}</figcaption></figure>")
+    if tables:
+        parts += _paper_parts(tables)
     parts.extend(sections)
     parts.append("<h2>Missing, failed and corrupt runs</h2>")
     gaps = sorted(set(study.gaps))
@@ -518,6 +512,21 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
     return path
 
 
+def _paper_parts(tables: dict[str, pd.DataFrame]) -> list[str]:
+    """Table 1, the skid pan limits and the paper's figures, as HTML."""
+    parts = ["<h2>Table 1: constant-velocity corner</h2><p>Each cell: ours (paper, "
+             "ours - paper).</p>" + _html_table(["", *PAPER_DIFFS], _wide(tables["table1"]))]
+    sp = tables["skidpan"]
+    parts.append("<h2>Skid pan lateral acceleration limits (m/s^2)</h2>" + _html_table(
+        ["diff", "ours", "paper", "ours - paper"],
+        [[r.diff, _cell(r.ours, 2), "not stated" if math.isnan(r.paper) else f"{r.paper:.1f}",
+          "-" if math.isnan(r.difference) else f"{r.difference:+.2f}"]
+         for r in sp.itertuples()]))
+    parts += [f"<figure><img src='{name}.png' width='100%'><figcaption>"
+              f"{html.escape(caption)}</figcaption></figure>" for name, caption in CAPTIONS.items()]
+    return parts
+
+
 def _html_table(header: list[str], rows: list[list[str]]) -> str:
     esc = html.escape
     head = "".join(f"<th>{esc(h)}</th>" for h in header)
@@ -530,15 +539,18 @@ def write_report(dirs: list[Path], out: Path) -> list[Path]:
     """Every figure, table and the HTML page from the stored results in ``dirs``."""
     out.mkdir(parents=True, exist_ok=True)
     study = load_study(dirs)
-    written = [*fig_plate(study, out), *fig_vc(study, out), *fig_vcp(study, out),
-               *fig_skidpan(study, out), *fig_skidpan_vcp(study, out),
-               *fig_corner(study, out, 15.0, "fig08"),
-               *fig_saturation(study, out, 15.0, "fig09"),
-               *fig_corner(study, out, 27.5, "fig10"),
-               *fig_saturation(study, out, 27.5, "fig11")]
-    tables = write_tables(study, out)
-    written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
-                                  "skidpan_limits.csv", "skidpan_limits.md")]
+    written: list[Path] = []
+    tables: dict[str, pd.DataFrame] = {}
+    if study.characteristics or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any():
+        written = [*fig_plate(study, out), *fig_vc(study, out), *fig_vcp(study, out),
+                   *fig_skidpan(study, out), *fig_skidpan_vcp(study, out),
+                   *fig_corner(study, out, 15.0, "fig08"),
+                   *fig_saturation(study, out, 15.0, "fig09"),
+                   *fig_corner(study, out, 27.5, "fig10"),
+                   *fig_saturation(study, out, 27.5, "fig11")]
+        tables = write_tables(study, out)
+        written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
+                                      "skidpan_limits.csv", "skidpan_limits.md")]
     from pipeline import report_tests  # its sections build on this module's figures
 
     sections = report_tests.write_sections(study, out)

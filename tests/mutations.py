@@ -28,7 +28,7 @@ from typing import NamedTuple
 ROOT = Path(__file__).resolve().parent.parent
 PHYSICS = ["tests/test_tyre.py", "tests/test_tir.py", "tests/test_differential.py",
            "tests/test_properties.py", "tests/test_vehicle.py", "tests/test_driver.py",
-           "tests/test_path.py", "tests/test_simulate.py"]
+           "tests/test_path.py", "tests/test_simulate.py", "tests/test_standard_tests.py"]
 STORE = ["tests/test_pipeline.py", "tests/test_faults.py"]
 
 
@@ -41,11 +41,32 @@ class Mutation(NamedTuple):
     tests: tuple[str, ...] = tuple(PHYSICS)
 
 
-D, P, VC = ("lsd_core/differential.py", "lsd_core/differentials/plate.py",
-            "lsd_core/differentials/viscous.py")
+D, P, VC, TO = ("lsd_core/differential.py", "lsd_core/differentials/plate.py",
+                "lsd_core/differentials/viscous.py", "lsd_core/differentials/torsen.py")
+LO = "lsd_core/manoeuvres/liftoff.py"
 T, VE, DR, PA, S = ("lsd_core/tyre.py", "lsd_core/vehicle.py", "lsd_core/driver.py",
                     "lsd_core/path.py", "lsd_core/simulate.py")
 MUTATIONS = [
+    # the differentials and tests beyond the paper (issue 15)
+    Mutation("torque bias ratio as a fraction", "torque bias ratio", TO,
+             "(torque_bias_ratio - 1.0) / (\n        torque_bias_ratio + 1.0)",
+             "(torque_bias_ratio - 1.0) / (\n        torque_bias_ratio + 0.0)"),
+    Mutation("clutch command without its lateral term", "controlled clutch", D,
+             "+ diff.lateral_gain_nmpmps2 * abs(lateral_acceleration_mps2),",
+             "+ 0.0 * abs(lateral_acceleration_mps2),"),
+    Mutation("actuator at half speed", "controlled clutch", D,
+             "* dt_s / (time_constant_s + dt_s)", "* dt_s / (time_constant_s + 2.0 * dt_s)"),
+    Mutation("similarity without the slip scaling", "road friction (similarity)", T,
+             "fx, fy, mz = mounted_tyre_forces(p, fz_n, kappa / friction_scale,",
+             "fx, fy, mz = mounted_tyre_forces(p, fz_n, kappa,"),
+    Mutation("saturation gains not scaled to the road", "slip saturation on split friction", S,
+             "road = car.road_friction_scale[0 if over_left >= over_right else 1] ** 2",
+             "road = car.road_friction_scale[0 if over_left >= over_right else 1] ** 0"),
+    Mutation("lift-off keeps steering", "lift-off: steer held", S,
+             "return (Commands(held, 0.0,", "return (Commands(held + 0.001 * state[R], 0.0,"),
+    Mutation("lift-off reads at t0", "lift-off: reaction at t0 + 1 s", LO,
+             "t0, t1 = self.hold_time_s, self.hold_time_s + self.response_time_s",
+             "t0, t1 = self.hold_time_s, self.hold_time_s + 0.1 * self.response_time_s"),
     # differentials
     Mutation("mean radius 1/2", "Eqs. 1-2 friction radius", P,
              "return (2.0 / 3.0) * (r_outer_m**3", "return 0.5 * (r_outer_m**3"),
