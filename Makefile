@@ -6,14 +6,12 @@ STAMP := $(VENV)/.installed
 
 .PHONY: run results standard test verify clean
 
-PLUGIN := pipeline/hydra_plugin
-
-# The project (editable) and its Hydra sweeper shim (a regular install: Hydra's plugin scan
-# does not see editable namespace packages; see pipeline/sweeper.py).
-$(STAMP): pyproject.toml $(PLUGIN)/pyproject.toml $(PLUGIN)/hydra_plugins/lsd_study_sweeper/__init__.py
+# The project, editable, with the test tools and Hydra's parallel launchers (its own Hydra
+# plugins come with it: pipeline/plugins).
+$(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,parallel]' ./$(PLUGIN)
+	$(BIN)/python -m pip install --quiet -e '.[test,parallel]'
 	touch $(STAMP)
 
 STUDY := outputs/paper

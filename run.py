@@ -9,9 +9,10 @@ from __future__ import annotations
 import hydra
 from omegaconf import DictConfig
 
-from pipeline import jobs, schema
+from pipeline import jobs, plugins, schema
 
 schema.register()
+plugins.use()  # the project's sweeper (and launcher) for Hydra's plugin scan
 
 
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")

@@ -3,10 +3,11 @@
 1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up;
 2. whole process: ``python run.py`` for that run, cold, split into import, composition,
    simulation and storage;
-3. sweeps: the paper study (table1 + skidpan + report) from a cold store with the basic
-   launcher, and a 40-run sweep with joblib at n_jobs 1 and 2;
+3. sweeps: the paper study (table1 + skidpan + report) from a cold store with the project's
+   launcher (pipeline/launcher.py) and Hydra's basic one, a 40-run sweep with the project's
+   launcher at n_jobs 1 and 2 and with joblib at 2, and a 100-run sweep;
 4. scale: a 1,000-run design-of-experiments sweep (plate drive ramp angle x preload x speed)
-   with joblib at n_jobs 2, its aggregation and report (skipped with --quick);
+   with the project's launcher at n_jobs 2, its aggregation and report (skipped with --quick);
 5. accuracy against cost: corner time and peak lateral acceleration against the step.
 
 Prints each table and writes them, with the machine's description, to DIR/benchmarks.json
@@ -124,7 +125,7 @@ def sweep(args: list[str], tmp: Path, name: str) -> tuple[float, int, float, flo
                         f"hydra.sweep.dir={tmp / name}"])
     rows = len(list((tmp / name).glob("[0-9]*")))
     lines = (done.stdout + done.stderr).splitlines()
-    launch = next(line for line in lines if "Launching jobs" in line or "is launching" in line)
+    launch = next(line for line in lines if "Launching" in line or "is launching" in line)
     finished = sorted(_stamp(line) for line in lines if "[lsd_study][INFO] - job " in line)
     steady = ((finished[-5] - finished[4]).total_seconds() / (len(finished) - 9)
               if len(finished) > 10 else math.nan)
@@ -145,25 +146,26 @@ def paper_study(tmp: Path, name: str, launcher: list[str]) -> float:
 
 
 def sweeps(tmp: Path) -> dict:
-    out = {"paper study + report, basic launcher, cold store_s":
-           paper_study(tmp, "paper-basic", [])}
-    for n_jobs in (1, 2):
-        out[f"paper study + report, joblib n_jobs={n_jobs}, cold store_s"] = paper_study(
-            tmp, f"paper-joblib-{n_jobs}", ["hydra/launcher=joblib_local",
-                                            f"hydra.launcher.n_jobs={n_jobs}"])
+    out = {"paper study + report, project launcher (2 workers), cold store_s":
+           paper_study(tmp, "paper-study", []),
+           "paper study + report, Hydra basic launcher, cold store_s":
+           paper_study(tmp, "paper-basic", ["hydra/launcher=basic"])}
     grid = ["diff=plate", "diff.preload_n=0,500,1000,1500,2000,2500,3000,3500",
             "manoeuvre.speed_mps=15,20,25,27,27.5"]
-    for n_jobs in (1, 2):
-        wall, _, before_launch, steady = sweep([*grid, "hydra/launcher=joblib_local",
-                                                f"hydra.launcher.n_jobs={n_jobs}"], tmp,
-                                               f"forty-{n_jobs}")
-        out[f"40-run sweep, joblib n_jobs={n_jobs}_s"] = wall
-        out[f"  start-up and validation before launch (n_jobs={n_jobs})_s"] = before_launch
-        out[f"  steady time per job (n_jobs={n_jobs})_s"] = steady
-    out["speed-up 1 -> 2 workers"] = (out["40-run sweep, joblib n_jobs=1_s"]
-                                      / out["40-run sweep, joblib n_jobs=2_s"])
-    out["  steady speed-up 1 -> 2 workers"] = (out["  steady time per job (n_jobs=1)_s"]
-                                               / out["  steady time per job (n_jobs=2)_s"])
+    for name, launcher in (("project n_jobs=1", ["hydra.launcher.n_jobs=1"]),
+                           ("project n_jobs=2", ["hydra.launcher.n_jobs=2"]),
+                           ("joblib n_jobs=2", ["hydra/launcher=joblib_local",
+                                                "hydra.launcher.n_jobs=2"])):
+        wall, _, before_launch, steady = sweep([*grid, *launcher], tmp,
+                                               "forty-" + name.replace(" ", "-"))
+        out[f"40-run sweep, {name}_s"] = wall
+        out[f"  start-up and validation before launch ({name})_s"] = before_launch
+        out[f"  steady time per job ({name})_s"] = steady
+    out["speed-up 1 -> 2 workers"] = (out["40-run sweep, project n_jobs=1_s"]
+                                      / out["40-run sweep, project n_jobs=2_s"])
+    wall, rows, _, _ = sweep(["diff=open,vcp", "manoeuvre.speed_mps=range(15,25,0.2)",
+                              "hydra.launcher.n_jobs=2"], tmp, "hundred")
+    out[f"{rows}-run sweep, project launcher, 2 workers_s"] = wall
     return out
 
 
@@ -174,7 +176,7 @@ def scale(tmp: Path) -> dict:
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     wall, rows, before_launch, steady = sweep(["diff=plate", f"diff.ramp_angle_drive_deg={angles}",
                         f"diff.preload_n={preloads}", f"manoeuvre.speed_mps={speeds}",
-                        "hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2"], tmp, "doe")
+                        "hydra.launcher.n_jobs=2"], tmp, "doe")
     job_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     store = tmp / "doe-store"
     stored = sum(p.stat().st_size for p in store.rglob("*") if p.is_file())

@@ -14,6 +14,7 @@ defaults:
   - solver: rk4
   - hydra: lsd_study
   - override hydra/sweeper: covering   # validates a covering subset (pipeline/sweeper.py)
+  - override hydra/launcher: study     # one composition per structure (pipeline/launcher.py)
   - _self_
 
 # Result store shared by all runs (content-addressed by run id); point it at shared storage

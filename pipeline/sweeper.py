@@ -10,18 +10,36 @@ override of that structure occurs once: for an a x b x c factorial sweep of valu
 a + b + c compositions instead of a * b * c. Everything else (job order, batches, launching)
 is Hydra's.
 
-Hydra only loads sweepers from its ``hydra_plugins`` namespace; the 3-line shim that puts
-this class there is the package in ``pipeline/hydra_plugin/`` (installed by the Makefile),
-selected by ``conf/hydra/sweeper/covering.yaml``.
+Hydra only loads sweepers from its ``hydra_plugins`` namespace; the shim that puts this class
+there is ``pipeline/plugins/hydra_plugins/lsd_study`` (:mod:`pipeline.plugins`), selected by
+``conf/hydra/sweeper/covering.yaml``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-
-from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+from typing import Any
 
 STRUCTURAL_PREFIXES = ("+", "~")
+
+
+def is_structural(key: str, is_group: Callable[[str], bool]) -> bool:
+    """Whether an override of ``key`` changes the config's structure: a group selection
+    (``diff=vcp``), an add, delete or package override (``+experiment=...``, ``~key``,
+    ``key@pkg=...``); the rest are value overrides of existing keys."""
+    return key.startswith(STRUCTURAL_PREFIXES) or "@" in key or is_group(key)
+
+
+def group_checker(config_loader: Any) -> Callable[[str], bool]:
+    """``is_group(key)``: whether ``key`` names a config group (listings cached)."""
+    groups: dict[str, set[str]] = {}
+
+    def is_group(key: str) -> bool:
+        parent, _, name = key.rpartition("/")
+        if parent not in groups:
+            groups[parent] = set(config_loader.list_groups(parent))
+        return name in groups[parent]
+    return is_group
 
 
 def covering_subset(batch: Sequence[Sequence[str]],
@@ -38,8 +56,7 @@ def covering_subset(batch: Sequence[Sequence[str]],
         structure, values = [], []
         for override in overrides:
             key = override.split("=", 1)[0]
-            structural = key.startswith(STRUCTURAL_PREFIXES) or "@" in key or is_group(key)
-            (structure if structural else values).append(override)
+            (structure if is_structural(key, is_group) else values).append(override)
         pairs = {(tuple(structure), value) for value in ["", *values]}
         if not pairs <= seen:
             chosen.append(overrides)
@@ -47,19 +64,22 @@ def covering_subset(batch: Sequence[Sequence[str]],
     return chosen
 
 
-class CoveringSweeperBase(BasicSweeper):
-    """:class:`BasicSweeper` whose pre-launch validation composes :func:`covering_subset`."""
+class CoveringValidation:
+    """The pre-launch validation of Hydra's ``BasicSweeper``, composing :func:`covering_subset`.
+
+    A mixin, put before ``BasicSweeper`` by the plugin class: Hydra's plugin scan executes
+    its core plugin modules afresh, so a ``BasicSweeper`` imported here before the scan
+    would be a stale class for Hydra's ``super()`` calls.
+    """
+
+    hydra_context: Any
+    config: Any
+    launcher: Any
 
     def validate_batch_is_legal(self, batch: Sequence[Sequence[str]]) -> None:
         assert self.hydra_context is not None and self.config is not None
+        if getattr(self.launcher, "validates_jobs", False):
+            return  # the project's launcher applies every job's overrides before it starts
         loader = self.hydra_context.config_loader
-        groups: dict[str, set[str]] = {}
-
-        def is_group(key: str) -> bool:
-            parent, _, name = key.rpartition("/")
-            if parent not in groups:
-                groups[parent] = set(loader.list_groups(parent))
-            return name in groups[parent]
-
-        for overrides in covering_subset(batch, is_group):
+        for overrides in covering_subset(batch, group_checker(loader)):
             loader.load_sweep_config(self.config, list(overrides))

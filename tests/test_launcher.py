@@ -1,0 +1,98 @@
+"""The project's launcher (pipeline/launcher.py): Hydra's job semantics and numbers, one
+composition per config structure, and its self-check."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pyarrow.parquet as pq
+import pytest
+from helpers import ROOT, run
+from omegaconf import OmegaConf
+
+from lsd_core.simulate import SUMMARY_NUMBERS
+from pipeline.build import compose_config
+from pipeline.launcher import first_difference, to_yaml, workers
+
+SWEEP = ["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5"]
+
+
+def test_yaml_is_omegaconfs():
+    """The .hydra/ files are written through LibYAML, to the same text as OmegaConf's."""
+    cfg = compose_config("diff=vcp", "manoeuvre=liftoff")
+    assert to_yaml(cfg) == OmegaConf.to_yaml(cfg)
+
+
+def test_first_difference_names_the_key():
+    a = {"diff": {"kind": "vcp", "preload_n": 1000.0}, "tags": [1, 2]}
+    assert first_difference(a, a) is None
+    assert first_difference(a, {"diff": {"kind": "vcp", "preload_n": 1000}, "tags": [1, 2]}) \
+        == "diff.preload_n"  # 1000 and 1000.0 differ in type: a schema was bypassed
+    assert first_difference(a, {"diff": {"kind": "vcp"}, "tags": [1, 2]}) == "diff.preload_n"
+    assert first_difference(a, {**a, "tags": [1, 3]}) == "tags[1]"
+
+
+def test_worker_count_is_joblibs():
+    cores = os.cpu_count() or 1
+    assert workers(1, 10) == 1 and workers(4, 3) == 3  # never more workers than jobs
+    assert workers(-1, 1000) == cores and workers(-2, 1000) == max(1, cores - 1)
+
+
+@pytest.mark.parametrize("launcher", [["hydra/launcher=basic"],
+                                      ["hydra/launcher=joblib_local"]])
+def test_same_numbers_and_files_as_hydras_launchers(tmp_path, launcher):
+    """The same sweep through the project's launcher and through Hydra's: equal summaries
+    (run ids, numbers, job order), and the same .hydra/ files but for the sweep folder."""
+    run([*SWEEP, "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path / 'ours'}",
+         f"store_dir={tmp_path / 'store-ours'}"], tmp_path)
+    run([*SWEEP, *launcher, f"hydra.sweep.dir={tmp_path / 'theirs'}",
+         f"store_dir={tmp_path / 'store-theirs'}"], tmp_path)
+    ours, theirs = (pq.read_table(tmp_path / n / "summary.parquet").to_pylist()
+                    for n in ("ours", "theirs"))
+    assert [r["run_id"] for r in ours] == [r["run_id"] for r in theirs]
+    for a, b in zip(ours, theirs, strict=True):
+        assert a["job"] == b["job"] and a["status"] == b["status"] == "ok"
+        for name in SUMMARY_NUMBERS:
+            assert a[name] == b[name] or (a[name] != a[name] and b[name] != b[name]), name
+    for job in ("0", "3"):
+        for name in ("config.yaml", "overrides.yaml"):
+            texts = [(tmp_path / n / job / ".hydra" / name).read_text()
+                     .replace(f"store-{n}", "STORE") for n in ("ours", "theirs")]
+            assert texts[0] == texts[1], name
+        hydra_yaml = [(tmp_path / n / job / ".hydra" / "hydra.yaml").read_text()
+                      .replace(str(tmp_path / n), "SWEEP").replace(f"store-{n}", "STORE")
+                      for n in ("ours", "theirs")]
+        ours_cfg, theirs_cfg = (OmegaConf.create(text) for text in hydra_yaml)
+        for cfg in (ours_cfg, theirs_cfg):  # what differs by launcher: its own settings
+            cfg.hydra.pop("launcher")
+            cfg.hydra.job.pop("id")  # joblib names its jobs run_<num>
+            cfg.hydra.runtime.pop("choices")
+            cfg.hydra.overrides.pop("hydra")
+        assert first_difference(OmegaConf.to_container(ours_cfg),
+                                OmegaConf.to_container(theirs_cfg)) is None
+
+
+def test_self_check_trips_when_the_values_are_not_applied(tmp_path):
+    """A launcher that built the job configs wrongly (here: values not applied) is stopped
+    before any job runs, with one line naming the job and the key."""
+    argv = ["run.py", *SWEEP, f"hydra.sweep.dir={tmp_path / 's'}",
+            f"store_dir={tmp_path / 'store'}"]
+    code = ("import runpy, sys; import pipeline.launcher as launcher; "
+            "launcher.apply_values = lambda cfg, overrides: None; "
+            f"sys.argv = {argv!r}; runpy.run_path('run.py', run_name='__main__')")
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 1
+    errors = [line for line in done.stderr.splitlines() if line.startswith("error:")]
+    assert len(errors) == 1 and "launcher self-check: job 0" in errors[0]
+    assert "manoeuvre.speed_mps" in errors[0] and "Traceback" not in done.stderr
+    assert not (tmp_path / "s" / "0").exists()  # no job ran
+
+
+def test_bad_value_stops_the_sweep_before_any_job(tmp_path):
+    done = run(["-m", "diff=open", "manoeuvre.speed_mps=15,fast",
+                f"hydra.sweep.dir={tmp_path / 's'}"], tmp_path, check=False)
+    assert done.returncode != 0 and not (tmp_path / "s" / "0").exists()
+    assert "manoeuvre.speed_mps" in done.stderr
