@@ -157,7 +157,7 @@ def sweeps(tmp: Path) -> dict:
                            ("joblib n_jobs=2", ["hydra/launcher=joblib_local",
                                                 "hydra.launcher.n_jobs=2"])):
         wall, _, before_launch, steady = sweep([*grid, *launcher], tmp,
-                                               "forty-" + name.replace(" ", "-"))
+                                               "forty-" + name.replace(" ", "-").replace("=", ""))
         out[f"40-run sweep, {name}_s"] = wall
         out[f"  start-up and validation before launch ({name})_s"] = before_launch
         out[f"  steady time per job ({name})_s"] = steady
