@@ -30,6 +30,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -330,3 +331,85 @@ class StudyLauncherBase(Launcher):
             return [results[i] for i in range(n_jobs)]
         finally:
             _SWEEP.clear()
+
+
+@dataclass(frozen=True)
+class ChunkTask:
+    """What a submitit array task runs: its chunk of the sweep's jobs (pickled to the node;
+    an importable class, as the plugin classes are not importable there)."""
+
+    context: HydraContext
+    task: TaskFunction
+    master: DictConfig
+    jobs: list[list[str]]
+    first: int
+
+    def __call__(self, indices: list[int], singleton_state: dict) -> list[JobReturn]:
+        from hydra.core.singleton import Singleton
+
+        Singleton.set_state(singleton_state)
+        setup_globals()
+        loader = self.context.config_loader
+        _SWEEP.update(context=self.context, task=self.task, jobs=self.jobs, first=self.first,
+                      cache=StructureCache(loader, self.master, group_checker(loader)),
+                      master=self.master)
+        return [ret for _, ret in _run_chunk_in_worker(indices)]
+
+
+class ChunkedSubmititLauncherBase(StudyLauncherBase):
+    """The launcher on a cluster through submitit: ``jobs_per_task`` jobs per array task, so
+    a 10,000-run sweep is 10,000 / ``jobs_per_task`` scheduler jobs, not 10,000.
+
+    The configs are built and self-checked here, as by :class:`StudyLauncherBase`; each
+    array task (a fresh process on a node) composes once per structure again and runs its
+    chunk of jobs one after another through :func:`run_study_job`. ``executor`` is
+    ``slurm`` or ``local`` (submitit's local executor: the same code path on this machine).
+    """
+
+    def __init__(self, executor: str = "slurm", jobs_per_task: int = 50,
+                 submitit_folder: str = ".submitit/%j", timeout_min: int = 60,
+                 cpus_per_task: int = 1, mem_gb: int = 2, partition: str | None = None,
+                 array_parallelism: int = 256) -> None:
+        super().__init__(n_jobs=1)
+        if executor not in ("slurm", "local"):
+            raise ValueError(f"hydra.launcher.executor={executor}: must be slurm or local")
+        if jobs_per_task < 1:
+            raise ValueError(f"hydra.launcher.jobs_per_task={jobs_per_task}: must be >= 1")
+        self.executor, self.jobs_per_task, self.folder = executor, jobs_per_task, submitit_folder
+        self.parameters: dict[str, Any] = {"timeout_min": timeout_min,
+                                           "cpus_per_task": cpus_per_task, "mem_gb": mem_gb,
+                                           "slurm_array_parallelism": array_parallelism}
+        if partition is not None:
+            self.parameters["slurm_partition"] = partition
+
+    def launch(self, job_overrides: Sequence[Sequence[str]],
+               initial_job_idx: int) -> Sequence[JobReturn]:
+        import submitit
+        from hydra.core.singleton import Singleton
+
+        setup_globals()
+        assert self.config is not None and self.hydra_context is not None
+        master = self.config
+        configure_log(master.hydra.hydra_logging, master.hydra.verbose)
+        Path(str(master.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)
+        loader = self.hydra_context.config_loader
+        cache = StructureCache(loader, master, group_checker(loader))
+        for overrides in job_overrides:
+            cache.config(overrides)
+        try:
+            for i in checked_jobs(job_overrides, cache.split):
+                cache.check(job_overrides[i], initial_job_idx + i)
+        except SelfCheckError as err:
+            print(f"error: {err}", file=sys.stderr)
+            raise SystemExit(1) from None
+        task = ChunkTask(self.hydra_context, self.task_function, master,
+                         [list(o) for o in job_overrides], initial_job_idx)
+        n_jobs = len(job_overrides)
+        chunks = [list(range(start, min(start + self.jobs_per_task, n_jobs)))
+                  for start in range(0, n_jobs, self.jobs_per_task)]
+        executor = submitit.AutoExecutor(folder=self.folder, cluster=self.executor)
+        executor.update_parameters(**self.parameters)
+        log.info(f"Launching {n_jobs} jobs as {len(chunks)} {self.executor} array tasks of "
+                 f"up to {self.jobs_per_task}")
+        submitted = executor.map_array(task, chunks, [Singleton.get_state()] * len(chunks))
+        return [ret for done in submitted for ret in done.results()[0]]

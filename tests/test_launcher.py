@@ -41,16 +41,22 @@ def test_worker_count_is_joblibs():
 
 
 @pytest.mark.parametrize("launcher", [["hydra/launcher=basic"],
-                                      ["hydra/launcher=joblib_local"]])
+                                      ["hydra/launcher=joblib_local"],
+                                      ["hydra/launcher=local_chunked",
+                                       "hydra.launcher.jobs_per_task=3"]])
 def test_same_numbers_and_files_as_hydras_launchers(tmp_path, launcher):
-    """The same sweep through the project's launcher and through Hydra's: equal summaries
-    (run ids, numbers, job order), and the same .hydra/ files but for the sweep folder."""
+    """The same sweep through the project's launcher and through Hydra's (and through the
+    chunked submitit launcher, on submitit's local executor: 4 jobs as 2 array tasks):
+    equal summaries (run ids, numbers, job order), and the same .hydra/ files but for the
+    sweep folder."""
     run([*SWEEP, "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path / 'ours'}",
          f"store_dir={tmp_path / 'store-ours'}"], tmp_path)
     run([*SWEEP, *launcher, f"hydra.sweep.dir={tmp_path / 'theirs'}",
          f"store_dir={tmp_path / 'store-theirs'}"], tmp_path)
     ours, theirs = (pq.read_table(tmp_path / n / "summary.parquet").to_pylist()
                     for n in ("ours", "theirs"))
+    if "hydra/launcher=local_chunked" in launcher:  # one submitit job per chunk of 3
+        assert len(list((tmp_path / "theirs" / ".submitit").glob("[0-9]*"))) == 2
     assert [r["run_id"] for r in ours] == [r["run_id"] for r in theirs]
     for a, b in zip(ours, theirs, strict=True):
         assert a["job"] == b["job"] and a["status"] == b["status"] == "ok"

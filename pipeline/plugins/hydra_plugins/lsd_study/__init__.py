@@ -19,3 +19,7 @@ class CoveringSweeper(_sweeper.CoveringValidation, BasicSweeper):
 
 class StudyLauncher(_launcher.StudyLauncherBase):
     """Composes once per config structure; forked workers for the whole sweep."""
+
+
+class ChunkedSubmititLauncher(_launcher.ChunkedSubmititLauncherBase):
+    """Several jobs per submitit array task (Slurm, or submitit's local executor)."""
