@@ -38,6 +38,7 @@ import yaml
 from hydra._internal.config_loader_impl import ConfigLoaderImpl, get_overrides_dirname
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.core.override_parser.types import Override
 from hydra.core.utils import (
     JobReturn,
     JobRuntime,
@@ -105,11 +106,10 @@ def first_difference(ours: Any, hydra: Any, path: str = "") -> str | None:
     return None if (type(ours), ours) == (type(hydra), hydra) else path
 
 
-def apply_values(cfg: DictConfig, overrides: list[str]) -> None:
-    """Apply value overrides to a composed config as Hydra does (its parser and applicator:
-    the struct flag and the structured schemas type and check each value)."""
-    parsed = OverridesParser.create().parse_overrides(overrides=overrides)
-    ConfigLoaderImpl._apply_overrides_to_config(parsed, cfg)
+def apply_values(cfg: DictConfig, overrides: list[Override]) -> None:
+    """Apply parsed value overrides to a composed config as Hydra does (its applicator: the
+    struct flag and the structured schemas type and check each value)."""
+    ConfigLoaderImpl._apply_overrides_to_config(overrides, cfg)
 
 
 class StructureCache:
@@ -145,14 +145,15 @@ class StructureCache:
             self.composed[structure] = {}
         cfg, composed = self.bases[structure], self.composed[structure]
         parsed = OverridesParser.create().parse_overrides(overrides=list(overrides))
-        for override in parsed:
-            key = override.key_or_group
-            if override.input_line in values and key not in composed:
-                composed[key] = copy.deepcopy(OmegaConf.select(cfg, key, throw_on_missing=False))
+        value_overrides = [o for o in parsed if o.input_line in values]
+        for override in value_overrides:
+            if override.key_or_group not in composed:
+                composed[override.key_or_group] = copy.deepcopy(
+                    OmegaConf.select(cfg, override.key_or_group, throw_on_missing=False))
         with read_write(cfg), open_dict(cfg):
             for key, value in composed.items():
                 OmegaConf.update(cfg, key, value, merge=False)
-        apply_values(cfg, values)
+        apply_values(cfg, value_overrides)
         app = [o for o in parsed if not o.is_hydra_override()]
         hydra_lines = [o.input_line for o in parsed if o.is_hydra_override()]
         with read_write(cfg.hydra), open_dict(cfg.hydra):
@@ -290,17 +291,17 @@ class StudyLauncherBase(Launcher):
         self.config, self.hydra_context, self.task_function = (config, hydra_context,
                                                                task_function)
 
-    def launch(self, job_overrides: Sequence[Sequence[str]],
-               initial_job_idx: int) -> Sequence[JobReturn]:
-        setup_globals()
+    def _checked_cache(self, job_overrides: Sequence[Sequence[str]],
+                       initial_job_idx: int) -> StructureCache:
+        """Logging and the sweep folder set up, every job's values applied (a bad one stops
+        the sweep here) and the self-check passed; else one line and exit status 1."""
         assert self.config is not None and self.hydra_context is not None
-        assert self.task_function is not None
         master = self.config
         configure_log(master.hydra.hydra_logging, master.hydra.verbose)
         Path(str(master.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)
         loader = self.hydra_context.config_loader
         cache = StructureCache(loader, master, group_checker(loader))
-        for overrides in job_overrides:  # every job's values apply: a bad one stops us here
+        for overrides in job_overrides:
             cache.config(overrides)
         try:
             for i in checked_jobs(job_overrides, cache.split):
@@ -308,6 +309,15 @@ class StudyLauncherBase(Launcher):
         except SelfCheckError as err:
             print(f"error: {err}", file=sys.stderr)
             raise SystemExit(1) from None
+        return cache
+
+    def launch(self, job_overrides: Sequence[Sequence[str]],
+               initial_job_idx: int) -> Sequence[JobReturn]:
+        setup_globals()
+        assert self.config is not None and self.hydra_context is not None
+        assert self.task_function is not None
+        master = self.config
+        cache = self._checked_cache(job_overrides, initial_job_idx)
         n_workers = workers(self.n_jobs, len(job_overrides))
         log.info(f"Launching {len(job_overrides)} jobs locally, {n_workers} worker"
                  f"{'s' if n_workers > 1 else ''}, {len(cache.bases)} composition"
@@ -390,18 +400,7 @@ class ChunkedSubmititLauncherBase(StudyLauncherBase):
         setup_globals()
         assert self.config is not None and self.hydra_context is not None
         master = self.config
-        configure_log(master.hydra.hydra_logging, master.hydra.verbose)
-        Path(str(master.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)
-        loader = self.hydra_context.config_loader
-        cache = StructureCache(loader, master, group_checker(loader))
-        for overrides in job_overrides:
-            cache.config(overrides)
-        try:
-            for i in checked_jobs(job_overrides, cache.split):
-                cache.check(job_overrides[i], initial_job_idx + i)
-        except SelfCheckError as err:
-            print(f"error: {err}", file=sys.stderr)
-            raise SystemExit(1) from None
+        self._checked_cache(job_overrides, initial_job_idx)
         task = ChunkTask(self.hydra_context, self.task_function, master,
                          [list(o) for o in job_overrides], initial_job_idx)
         n_jobs = len(job_overrides)

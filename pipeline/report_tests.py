@@ -51,10 +51,6 @@ def _diffs(runs: pd.DataFrame) -> list[str]:
                                                         if d not in DIFF_COLOURS]
 
 
-def _colour(diff: str) -> str | None:
-    return DIFF_COLOURS.get(diff)
-
-
 def _write_table(frame: pd.DataFrame, out: Path, name: str, digits: dict[str, int]) -> list[Path]:
     """``name``.csv (full precision) and ``name``.md (rounded), atomically."""
     csv_path, md_path = out / f"{name}.csv", out / f"{name}.md"
@@ -92,9 +88,9 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
     for diff in _diffs(runs):
         rows = runs[runs["diff"] == diff]
         ay = rows["initial_lateral_acceleration_mps2"]
-        ax_a.plot(ay, rows["liftoff_yaw_rate_ratio"], "o-", ms=3, color=_colour(diff),
+        ax_a.plot(ay, rows["liftoff_yaw_rate_ratio"], "o-", ms=3, color=DIFF_COLOURS.get(diff),
                   label=diff)
-        ax_b.plot(ay, rows["liftoff_path_deviation_m"], "o-", ms=3, color=_colour(diff),
+        ax_b.plot(ay, rows["liftoff_path_deviation_m"], "o-", ms=3, color=DIFF_COLOURS.get(diff),
                   label=diff)
     ax_a.axhline(1.0, color="0.5", lw=0.8)
     ax_b.axhline(0.0, color="0.5", lw=0.8)
@@ -116,9 +112,9 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
         ts = study.series(level[level["diff"] == diff].iloc[0])
         sign = _direction(ts)
         r0 = float(np.interp(3.0, ts["time_s"], ts["yaw_rate_radps"]))
-        ax_a.plot(ts["time_s"], ts["yaw_rate_radps"] / r0, color=_colour(diff), label=diff)
+        ax_a.plot(ts["time_s"], ts["yaw_rate_radps"] / r0, color=DIFF_COLOURS.get(diff), label=diff)
         ax_b.plot(ts["time_s"], np.degrees(ts["road_wheel_angle_rad"] * sign),
-                  color=_colour(diff), label=diff)
+                  color=DIFF_COLOURS.get(diff), label=diff)
     ax_a.set(xlabel="time (s)", ylabel="yaw rate / yaw rate at t0",
              title="(a) yaw rate (throttle released at t0 = 3 s)")
     ax_b.set(xlabel="time (s)", ylabel="road wheel angle (deg, into the turn)",
@@ -154,9 +150,9 @@ def split_mu_section(study: Study, out: Path) -> Section | None:
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for diff in _diffs(runs):
         ts = study.series(runs[runs["diff"] == diff].iloc[0])
-        ax_a.plot(ts["time_s"], ts["speed_mps"], color=_colour(diff), label=diff)
-        ax_b.plot(ts["time_s"], np.degrees(ts["road_wheel_angle_rad"]), color=_colour(diff),
-                  label=diff)
+        ax_a.plot(ts["time_s"], ts["speed_mps"], color=DIFF_COLOURS.get(diff), label=diff)
+        ax_b.plot(ts["time_s"], np.degrees(ts["road_wheel_angle_rad"]),
+                  color=DIFF_COLOURS.get(diff), label=diff)
     ax_a.set(xlabel="time (s)", ylabel="speed (m/s)", title="(a) speed")
     ax_b.set(xlabel="time (s)", ylabel="road wheel angle (deg, > 0 left)",
              title="(b) steering correction (the left wheels on the low side)")
@@ -187,12 +183,12 @@ def steady_circle_section(study: Study, out: Path) -> Section | None:
         ts = ts[ts["time_s"] >= 2.0]
         sign = _direction(ts)
         ay = ts["lateral_acceleration_mps2"] * sign
-        axes[0].plot(ay, np.degrees(ts["road_wheel_angle_rad"] * sign), color=_colour(diff),
-                     label=diff)
-        axes[1].plot(ay, np.degrees(ts["sideslip_rad"] * sign), color=_colour(diff),
+        axes[0].plot(ay, np.degrees(ts["road_wheel_angle_rad"] * sign),
+                     color=DIFF_COLOURS.get(diff), label=diff)
+        axes[1].plot(ay, np.degrees(ts["sideslip_rad"] * sign), color=DIFF_COLOURS.get(diff),
                      label=diff)
         dw = (ts["wheel_speed_fl_radps"] - ts["wheel_speed_fr_radps"]) * -sign
-        axes[2].plot(ay, dw * RPM_PER_RADPS, color=_colour(diff), label=diff)
+        axes[2].plot(ay, dw * RPM_PER_RADPS, color=DIFF_COLOURS.get(diff), label=diff)
     labels = (("road wheel angle (deg)", "(a) steer"),
               ("sideslip (deg, > 0 nose out)", "(b) body sideslip"),
               ("outer - inner front wheel speed (rpm)", "(c) front wheel speed difference"))
