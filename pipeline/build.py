@@ -6,7 +6,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, fields
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -60,7 +62,18 @@ def tir_path(tyre_cfg: dict[str, Any]) -> Path:
 def tyre_from_config(tyre_cfg: DictConfig | dict[str, Any]) -> MagicFormula:
     """A :class:`MagicFormula` from a ``tyre`` node."""
     cfg = plain(tyre_cfg)
-    return MagicFormula.from_tir(tir_path(cfg), **cfg.get("scaling", {}))
+    path = tir_path(cfg)
+    stat = path.stat() if path.is_file() else None
+    tyre = _read_tir(str(path), stat and (stat.st_mtime_ns, stat.st_size))
+    scaling = cfg.get("scaling", {})
+    return tyre.scaled(**scaling) if scaling else tyre
+
+
+@lru_cache(maxsize=16)
+def _read_tir(path: str, version: tuple[int, int] | None) -> MagicFormula:
+    """The unscaled tyre of a .tir file, parsed once per file version (modification time
+    and size) in a process: a sweep builds the same tyre for every job."""
+    return MagicFormula.from_tir(path)
 
 
 def _field_names(cls: type) -> list[str]:
@@ -121,15 +134,16 @@ def params_from_config(cls: type, node: DictConfig | dict[str, Any], prefix: str
     return params
 
 
-def build_inputs(cfg: DictConfig) -> RunInputs:
-    """Validate and build every lsd_core object of a composed configuration."""
+def build_inputs(cfg: DictConfig | Mapping[str, Any]) -> RunInputs:
+    """Validate and build every lsd_core object of a composed configuration (or of its
+    physics groups as plain data, :func:`pipeline.identity.physics_config`)."""
     return RunInputs(
-        vehicle=params_from_config(VehicleParams, cfg.vehicle, "vehicle"),
-        tyre=tyre_from_config(cfg.tyre),
-        diff=differential_from_config(cfg.diff),
-        driver=params_from_config(DriverParams, cfg.driver, "driver"),
-        manoeuvre=manoeuvre_from_config(cfg.manoeuvre),
-        solver=params_from_config(SolverParams, cfg.solver, "solver"),
+        vehicle=params_from_config(VehicleParams, cfg["vehicle"], "vehicle"),
+        tyre=tyre_from_config(cfg["tyre"]),
+        diff=differential_from_config(cfg["diff"]),
+        driver=params_from_config(DriverParams, cfg["driver"], "driver"),
+        manoeuvre=manoeuvre_from_config(cfg["manoeuvre"]),
+        solver=params_from_config(SolverParams, cfg["solver"], "solver"),
     )
 
 

@@ -38,6 +38,7 @@ from pipeline import aggregate, storage
 from pipeline.build import PHYSICS_GROUPS, build_inputs
 from pipeline.identity import code_digest, physics_config, run_id
 from pipeline.storage import SUMMARY
+from pipeline.sweeper import parse_override
 
 log = logging.getLogger("lsd_study")
 JOBS_TOTAL = ".jobs_total"
@@ -77,7 +78,7 @@ def swept_overrides(cfg: DictConfig, task_overrides: list[str]) -> dict[str, Any
     left out.
     """
     values: dict[str, Any] = {}
-    for override in OverridesParser.create().parse_overrides(list(task_overrides)):
+    for override in map(parse_override, task_overrides):
         key = override.key_or_group
         if key.split(".")[0] not in PHYSICS_GROUPS or override.is_delete():
             continue
@@ -133,20 +134,22 @@ def _target_speed(cfg: DictConfig) -> float:
 
 
 def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[str, Any]:
-    inputs = build_inputs(cfg)
     physics = physics_config(cfg)
+    inputs = build_inputs(physics)
     rid = run_id(physics)
     store = Path(to_absolute_path(cfg.store_dir))
     run_dir = store / rid
     cache_hit = not cfg.force and storage.verified_provenance(run_dir) is not None
-    if not cache_hit:
+    if cache_hit:
+        stored = storage.read_table(run_dir / storage.RESULT).to_pylist()[0]  # checksum verified
+    else:
         if run_dir.exists():
             log.info("replacing stored run %s (%s)", rid, "force" if cfg.force else "corrupt")
             storage.discard_run(store, rid)
         result = inputs.simulate()
         storage.store_run(store, rid, result, physics, {
             **environment(), "started_utc": datetime.now(UTC).isoformat()})
-    stored = storage.read_table(run_dir / storage.RESULT).to_pylist()[0]  # checksum verified
+        stored = storage.result_row(result)  # what was stored, without reading it back
     for name in (storage.TIMESERIES, storage.RESULT, storage.PROVENANCE):
         storage.link_or_copy(run_dir / name, out_dir / name)
     return {

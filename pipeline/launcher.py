@@ -23,6 +23,8 @@ task function without pickling.
 from __future__ import annotations
 
 import copy
+import gc
+import json
 import logging
 import math
 import multiprocessing
@@ -30,14 +32,14 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
 from typing import Any
 
 import yaml
 from hydra._internal.config_loader_impl import ConfigLoaderImpl, get_overrides_dirname
 from hydra.core.hydra_config import HydraConfig
-from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.override_parser.types import Override
 from hydra.core.utils import (
     JobReturn,
@@ -51,10 +53,10 @@ from hydra.core.utils import (
 )
 from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
-from omegaconf import DictConfig, OmegaConf, open_dict, read_write
+from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
 from omegaconf._utils import OmegaConfDumper
 
-from pipeline.sweeper import group_checker, is_structural
+from pipeline.sweeper import covering_subset, group_checker, is_structural, parse_override
 
 log = logging.getLogger(__name__)
 
@@ -77,11 +79,54 @@ class _FastDumper(yaml.CDumper):
 _FastDumper.add_representer(str, OmegaConfDumper.str_representer)
 
 
-def to_yaml(node: Any) -> str:
-    """``OmegaConf.to_yaml(node)``, through LibYAML (tests/test_launcher.py: same text)."""
-    return yaml.dump(OmegaConf.to_container(node, resolve=False, enum_to_str=True),
-                     default_flow_style=False, allow_unicode=True, sort_keys=False,
+def dump_yaml(plain: Any) -> str:
+    """OmegaConf's YAML text of a config's plain data (``to_container(resolve=False,
+    enum_to_str=True)``), through LibYAML (tests/test_launcher.py: same text)."""
+    return yaml.dump(plain, default_flow_style=False, allow_unicode=True, sort_keys=False,
                      Dumper=_FastDumper)
+
+
+class YamlBlocks:
+    """:func:`dump_yaml` of a structure's job configs, reusing the text of the blocks a job
+    left unchanged.
+
+    A mapping's block-style YAML is its items' blocks one after another, each independent of
+    its siblings; so the text of each top-level item (or each item under one key, ``under``)
+    whose value is still the composed object (:func:`_patched` shares what it does not
+    change) is dumped once, and a job's file dumps only the items it changed.
+    """
+
+    def __init__(self, *bases: dict[str, Any]) -> None:
+        self.bases = bases  # kept alive: the ids below are theirs
+        self.shared = {id(value) for base in bases for node in (base, *base.values())
+                       if isinstance(node, dict) for value in node.values()
+                       if isinstance(value, dict | list)}
+        self.text: dict[tuple[str, int], str] = {}
+
+    def dump(self, plain: dict[str, Any], under: str | None = None) -> str:
+        items = plain if under is None else plain[under]
+        if not isinstance(items, dict) or not items or (under is not None and len(plain) > 1):
+            return dump_yaml(plain)
+        parts, pending = [] if under is None else [f"{under}:\n"], {}
+        for key, value in items.items():
+            if id(value) not in self.shared:
+                pending[key] = value
+                continue
+            if pending:
+                parts.append(self._dump(pending, under))
+                pending = {}
+            if (key, id(value)) not in self.text:
+                self.text[key, id(value)] = self._dump({key: value}, under)
+            parts.append(self.text[key, id(value)])
+        if pending:
+            parts.append(self._dump(pending, under))
+        return "".join(parts)
+
+    @staticmethod
+    def _dump(items: dict[str, Any], under: str | None) -> str:
+        if under is None:
+            return dump_yaml(items)
+        return dump_yaml({under: items}).split("\n", 1)[1]
 
 
 def first_difference(ours: Any, hydra: Any, path: str = "") -> str | None:
@@ -112,19 +157,72 @@ def apply_values(cfg: DictConfig, overrides: list[Override]) -> None:
     ConfigLoaderImpl._apply_overrides_to_config(overrides, cfg)
 
 
+@dataclass(frozen=True)
+class LoggingPlan:
+    """A structure's job logging, where only its file names depend on the job (the usual:
+    ``${hydra.runtime.output_dir}/${hydra.job.name}.log``)."""
+
+    key: str  #: the configuration, unresolved, and ``hydra.verbose``
+    files: tuple[str, ...]  #: the handlers with a file name
+    loggers: tuple[str, ...]  #: the named loggers it configures
+
+    @classmethod
+    def of(cls, hydra: dict[str, Any]) -> LoggingPlan | None:
+        """The plan of a plain ``hydra`` node; None if more than file names vary by job."""
+        config = hydra["job_logging"]
+        if not config:
+            return None
+        handlers = config.get("handlers") or {}
+        files = tuple(name for name, h in handlers.items() if "filename" in h)
+        key = json.dumps([config, hydra["verbose"]], sort_keys=True, default=str)
+        per_job = json.dumps([handlers[name]["filename"] for name in files], default=str)
+        if key.count("${") != per_job.count("${"):
+            return None
+        return cls(key, files, tuple(config.get("loggers") or ()))
+
+
+@dataclass
+class JobConfig:
+    """One job's configs, as Hydra's ``run_job`` derives them from the composed config: views
+    of its structure's composition, changed in place for the structure's next job."""
+
+    cfg: DictConfig  #: the whole config (its ``hydra`` node is HydraConfig's for the job)
+    task: DictConfig  #: ``cfg`` without its ``hydra`` node: what the task function gets
+    yaml: YamlBlocks
+    logging: LoggingPlan | None  #: for :class:`JobLogging`
+    #: ``task`` and ``cfg.hydra`` as plain data (``.hydra/`` files, the job's return): new
+    #: dicts for every job along the keys the job changed, the rest shared and never changed
+    task_plain: dict[str, Any] = field(default_factory=dict)
+    hydra_plain: dict[str, Any] = field(default_factory=dict)
+    output_dir: str = ""
+
+
+@dataclass
+class _Structure:
+    job: JobConfig
+    task_base: dict[str, Any]  # task and cfg.hydra as composed, plain (never changed)
+    hydra_base: dict[str, Any]
+    sweep_dir: str
+    composed: dict[str, Any] = field(default_factory=dict)  # key overridden -> composed value
+
+
+def _plain(node: Any) -> Any:
+    return OmegaConf.to_container(node, resolve=False, enum_to_str=True)
+
+
 class StructureCache:
     """Job configs from one composition per structure (see the module docstring).
 
     A structure's composed config is reused in place: a job's value overrides are applied to
-    it after the previous job's are undone (each key overridden in the structure is restored
-    to its composed value first), so no job pays for a copy of the whole config.
+    it (and to its task view) after the previous job's are undone (each key overridden in the
+    structure is restored to its composed value first, unless the job sets it anew), so no
+    job pays for a copy of the whole config.
     """
 
     def __init__(self, config_loader: Any, master: DictConfig,
                  is_group: Callable[[str], bool]) -> None:
         self.loader, self.master, self.is_group = config_loader, master, is_group
-        self.bases: dict[tuple[str, ...], DictConfig] = {}
-        self.composed: dict[tuple[str, ...], dict[str, Any]] = {}  # key -> composed value
+        self.bases: dict[tuple[str, ...], _Structure] = {}
 
     def split(self, overrides: Sequence[str]) -> tuple[tuple[str, ...], list[str]]:
         """(structural overrides, value overrides); ``hydra.*`` keys count as structural."""
@@ -137,39 +235,66 @@ class StructureCache:
                 values.append(override)
         return tuple(structure), values
 
-    def config(self, overrides: Sequence[str]) -> DictConfig:
-        """The job config of ``overrides`` (the structure's config, changed in place)."""
+    def _compose(self, structure: tuple[str, ...]) -> _Structure:
+        cfg = self.loader.load_sweep_config(self.master, list(structure))
+        OmegaConf.copy_cache(from_config=self.master, to_config=cfg)
+        task = OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
+        OmegaConf.set_readonly(cfg.hydra, True)  # as HydraConfig.set_config does
+        task_base, hydra_base = _plain(task), _plain(cfg.hydra)
+        job = JobConfig(cfg, task, YamlBlocks(task_base, {"hydra": hydra_base}),
+                        LoggingPlan.of(hydra_base))
+        entry = _Structure(job, task_base, hydra_base, str(cfg.hydra.sweep.dir))
+        self.bases[structure] = entry
+        return entry
+
+    def config(self, overrides: Sequence[str], num: int) -> JobConfig:
+        """The configs of job ``num`` with ``overrides`` (its structure's, changed in place)."""
         structure, values = self.split(overrides)
-        if structure not in self.bases:
-            self.bases[structure] = self.loader.load_sweep_config(self.master, list(structure))
-            self.composed[structure] = {}
-        cfg, composed = self.bases[structure], self.composed[structure]
-        parsed = OverridesParser.create().parse_overrides(overrides=list(overrides))
+        entry = self.bases.get(structure) or self._compose(structure)
+        job, composed = entry.job, entry.composed
+        parsed = [parse_override(line) for line in overrides]
         value_overrides = [o for o in parsed if o.input_line in values]
         for override in value_overrides:
             if override.key_or_group not in composed:
                 composed[override.key_or_group] = copy.deepcopy(
-                    OmegaConf.select(cfg, override.key_or_group, throw_on_missing=False))
-        with read_write(cfg), open_dict(cfg):
-            for key, value in composed.items():
-                OmegaConf.update(cfg, key, value, merge=False)
-        apply_values(cfg, value_overrides)
+                    OmegaConf.select(job.cfg, override.key_or_group, throw_on_missing=False))
+        # a key set now needs no restoring unless it holds a container (a value merges into it)
+        setting = {o.key_or_group for o in value_overrides}
+        restore = {k: v for k, v in composed.items()
+                   if k not in setting or isinstance(v, DictConfig | ListConfig)}
+        for cfg in (job.cfg, job.task):
+            if restore:
+                with read_write(cfg), open_dict(cfg):
+                    for key, value in restore.items():
+                        OmegaConf.update(cfg, key, value, merge=False)
+            apply_values(cfg, value_overrides)
         app = [o for o in parsed if not o.is_hydra_override()]
-        hydra_lines = [o.input_line for o in parsed if o.is_hydra_override()]
-        with read_write(cfg.hydra), open_dict(cfg.hydra):
-            cfg.hydra.overrides.task = [o.input_line for o in app]
-            cfg.hydra.overrides.hydra = [*self.master.hydra.overrides.hydra, *hydra_lines]
-            dirname = cfg.hydra.job.config.override_dirname
-            cfg.hydra.job.override_dirname = get_overrides_dirname(
-                overrides=app, kv_sep=dirname.kv_sep, item_sep=dirname.item_sep,
-                exclude_keys=dirname.exclude_keys)
-        OmegaConf.copy_cache(from_config=self.master, to_config=cfg)
-        return cfg
+        dirname = entry.hydra_base["job"]["config"]["override_dirname"]
+        task_lines = [o.input_line for o in app]
+        override_dirname = get_overrides_dirname(
+            overrides=app, kv_sep=dirname["kv_sep"], item_sep=dirname["item_sep"],
+            exclude_keys=dirname["exclude_keys"])
+        node = job.cfg.hydra
+        with read_write(node), open_dict(node):
+            node.overrides.task = task_lines
+            node.job.override_dirname = override_dirname
+            node.job.id = node.job.num = num
+            job.output_dir = os.path.abspath(os.path.join(entry.sweep_dir,
+                                                          _subdir(node, num)))
+            node.runtime.output_dir = job.output_dir
+            job.hydra_plain = _patched(entry.hydra_base, {
+                "overrides.task": task_lines, "job.override_dirname": override_dirname,
+                "job.id": node.job.id, "job.num": node.job.num,
+                "runtime.output_dir": job.output_dir})
+        job.task_plain = _patched(entry.task_base, {
+            key: _plain_value(job.task, key) for key in composed})
+        return job
 
     def check(self, overrides: Sequence[str], job: int) -> None:
-        """Compare the job's config with Hydra's own composition of ``overrides``;
+        """Compare the job's configs with Hydra's own composition of ``overrides``;
         SelfCheckError naming the first key that differs."""
-        ours = OmegaConf.to_container(self.config(overrides), resolve=False)
+        built = self.config(overrides, job)
+        ours = OmegaConf.to_container(built.cfg, resolve=False)
         theirs = OmegaConf.to_container(
             self.loader.load_sweep_config(self.master, list(overrides)), resolve=False)
         for tree in (ours, theirs):  # what the runs set, not the composition
@@ -177,10 +302,47 @@ class StructureCache:
             tree["hydra"]["job"].pop("num", None)
             tree["hydra"]["runtime"].pop("output_dir", None)
         key = first_difference(ours, theirs)
+        for name, view, plain in (("task", _plain(built.task), built.task_plain),
+                                  ("hydra", _plain(built.cfg.hydra), built.hydra_plain)):
+            where = first_difference(plain, view)
+            if key is None and where is not None:
+                key = f"{where} (the job's plain {name} data)"
+        for plain, under in ((built.task_plain, None), ({"hydra": built.hydra_plain}, "hydra")):
+            if key is None and built.yaml.dump(plain, under) != dump_yaml(plain):
+                key = f"{under or 'task'} (the job's .hydra/ text)"
         if key is not None:
             raise SelfCheckError(
                 f"launcher self-check: job {job} ({' '.join(overrides)}): the config differs "
                 f"from Hydra's own composition at {key}; run with hydra/launcher=basic")
+
+
+def _subdir(hydra: DictConfig, num: int) -> str:
+    """``hydra.sweep.subdir`` of job ``num``: Hydra's default ``${hydra.job.num}`` directly,
+    any other template resolved by OmegaConf."""
+    template = hydra.sweep._get_node("subdir")._value()
+    return str(num) if template == "${hydra.job.num}" else str(hydra.sweep.subdir)
+
+
+def _plain_value(cfg: DictConfig, key: str) -> Any:
+    """The plain data (unresolved, as ``to_container``) of the dotted ``key`` of ``cfg``."""
+    parent, _, leaf = key.rpartition(".")
+    node = (OmegaConf.select(cfg, parent) if parent else cfg)._get_node(leaf)
+    if OmegaConf.is_config(node):
+        return _plain(node)
+    value = node._value()
+    return value.name if isinstance(value, Enum) else value
+
+
+def _patched(plain: dict[str, Any], fields: dict[str, Any]) -> dict[str, Any]:
+    """A copy of ``plain`` with the dotted ``fields`` set, sharing every untouched subtree."""
+    out = dict(plain)
+    for dotted, value in fields.items():
+        *parents, leaf = dotted.split(".")
+        node = out
+        for name in parents:
+            node[name] = node = dict(node[name])
+        node[leaf] = value
+    return out
 
 
 def checked_jobs(job_overrides: Sequence[Sequence[str]], split) -> list[int]:
@@ -199,57 +361,105 @@ _SWEEP: dict[str, Any] = {}
 def _run_chunk(indices: list[int]) -> list[tuple[int, JobReturn]]:
     done = []
     for i in indices:
-        cfg = _SWEEP["cache"].config(_SWEEP["jobs"][i])
-        with read_write(cfg.hydra), open_dict(cfg.hydra):
-            cfg.hydra.job.id = cfg.hydra.job.num = _SWEEP["first"] + i
-        done.append((i, run_study_job(_SWEEP["context"], _SWEEP["task"], cfg)))
-        configure_log(_SWEEP["master"].hydra.hydra_logging, _SWEEP["master"].hydra.verbose)
+        job = _SWEEP["cache"].config(_SWEEP["jobs"][i], _SWEEP["first"] + i)
+        done.append((i, run_study_job(_SWEEP["context"], _SWEEP["task"], job)))
+    # Hydra's logging is back only after the chunk: nothing logs between its jobs
+    configure_log(_SWEEP["master"].hydra.hydra_logging, _SWEEP["master"].hydra.verbose)
+    JOB_LOGGING.last = None
     return done
 
 
-def _run_chunk_in_worker(indices: list[int]) -> list[tuple[int, JobReturn]]:
-    """:func:`_run_chunk`, with the returns' configs made plain for the trip back (the
-    schema dataclasses are built at run time and do not pickle)."""
-    done = _run_chunk(indices)
-    for _, ret in done:
-        ret.cfg, ret.hydra_cfg = (OmegaConf.create(OmegaConf.to_container(c))
-                                  for c in (ret.cfg, ret.hydra_cfg))
-    return done
+class JobLogging:
+    """Hydra's job logging (``configure_log`` of ``hydra.job_logging``) for one job after
+    another: the whole configuration for a job whose configuration differs from the last
+    one's (:attr:`JobConfig.logging`), else only its file handlers moved to the new job's
+    files."""
+
+    def __init__(self) -> None:
+        self.last: str | None = None
+
+    def configure(self, job: JobConfig) -> None:
+        log_config = job.cfg.hydra.job_logging
+        plan = job.logging
+        handlers = {} if plan is None else {h.name: h for logger in map(
+            logging.getLogger, ("", *plan.loggers)) for h in logger.handlers}
+        if (plan is None or plan.key != self.last or not all(
+                isinstance(handlers.get(name), logging.FileHandler) for name in plan.files)):
+            configure_log(log_config, job.cfg.hydra.verbose)
+            self.last = None if plan is None else plan.key
+            return
+        for name in plan.files:
+            handler = handlers[name]
+            handler.baseFilename = os.path.abspath(str(log_config.handlers[name].filename))
+            previous = handler.setStream(handler._open())
+            if previous is not None:
+                previous.close()
 
 
-def run_study_job(context: HydraContext, task: TaskFunction, config: DictConfig) -> JobReturn:
-    """Hydra's ``run_job`` for a sweep job, without its two copies of the whole config.
+JOB_LOGGING = JobLogging()
+
+
+class SnapshotJobReturn(JobReturn):
+    """A :class:`JobReturn` whose ``cfg`` and ``hydra_cfg`` are snapshots kept as plain data
+    and made DictConfigs on first use: the job's configs are reused by the next job, and
+    plain data is cheap to keep and to send back from a worker."""
+
+    def __init__(self, task_plain: dict[str, Any], hydra_plain: dict[str, Any],
+                 **fields: Any) -> None:
+        self._plain = {"cfg": task_plain, "hydra_cfg": hydra_plain}
+        self._made: dict[str, DictConfig] = {}
+        super().__init__(**fields)
+
+    def _snapshot(self, name: str) -> DictConfig:
+        if name not in self._made:
+            self._made[name] = OmegaConf.create(self._plain[name])
+        return self._made[name]
+
+    def _replace(self, name: str, value: Any) -> None:
+        if value is not None:  # JobReturn.__init__ passes None for both
+            self._made[name] = value
+
+    cfg = property(lambda self: self._snapshot("cfg"),
+                   lambda self, value: self._replace("cfg", value))
+    hydra_cfg = property(lambda self: self._snapshot("hydra_cfg"),
+                         lambda self, value: self._replace("hydra_cfg", value))
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_made": {}}
+
+
+def run_study_job(context: HydraContext, task: TaskFunction, job: JobConfig) -> JobReturn:
+    """Hydra's ``run_job`` for a sweep job, without its copies of the whole config.
 
     As ``hydra.core.utils.run_job``: the job's output directory (``hydra.sweep.dir`` /
     ``hydra.sweep.subdir``) in ``hydra.runtime.output_dir`` and in HydraConfig, job logging,
     the ``.hydra/`` files (unless ``hydra.output_subdir`` is null), the job callbacks, the
     task on the config without its ``hydra`` node, the job's status and return value; the
     working directory is not changed (``hydra.job.chdir`` false, as conf/hydra says). The
-    return holds snapshots of the configs (the structure's config is reused by the next job).
+    views come from :class:`StructureCache` and the return holds snapshots of them.
     """
     hydra_config = HydraConfig.instance()
     previous = hydra_config.cfg
-    output_dir = os.path.abspath(os.path.join(str(config.hydra.sweep.dir),
-                                              str(config.hydra.sweep.subdir)))
-    with read_write(config.hydra), open_dict(config.hydra):
-        config.hydra.runtime.output_dir = output_dir
-    hydra_config.set_config(config)
+    config = job.cfg
+    hydra_config.cfg = config  # HydraConfig.get() is its hydra node, as set_config makes it
     try:
-        task_cfg = OmegaConf.masked_copy(config, [k for k in config if k != "hydra"])
-        ret = JobReturn(overrides=list(config.hydra.overrides.task), cfg=task_cfg,
-                        hydra_cfg=hydra_config.cfg, working_dir=os.getcwd())
-        Path(output_dir).mkdir(parents=True, exist_ok=True)
-        configure_log(config.hydra.job_logging, config.hydra.verbose)
+        hydra_plain = {"hydra": job.hydra_plain}
+        ret = SnapshotJobReturn(job.task_plain, hydra_plain,
+                                overrides=list(job.hydra_plain["overrides"]["task"]),
+                                working_dir=os.getcwd())
+        Path(job.output_dir).mkdir(parents=True, exist_ok=True)
+        JOB_LOGGING.configure(job)
         if config.hydra.output_subdir is not None:
-            hydra_output = Path(output_dir) / str(config.hydra.output_subdir)
+            hydra_output = Path(job.output_dir) / str(config.hydra.output_subdir)
             hydra_output.mkdir(parents=True, exist_ok=True)
-            for name, node in (("config.yaml", task_cfg), ("hydra.yaml", hydra_config.cfg),
-                               ("overrides.yaml", config.hydra.overrides.task)):
-                (hydra_output / name).write_text(to_yaml(node), encoding="utf-8")
+            for name, text in (("config.yaml", job.yaml.dump(job.task_plain)),
+                               ("hydra.yaml", job.yaml.dump(hydra_plain, "hydra")),
+                               ("overrides.yaml", dump_yaml(ret.overrides))):
+                (hydra_output / name).write_text(text, encoding="utf-8")
         with env_override(config.hydra.job.env_set):
             context.callbacks.on_job_start(config=config, task_function=task)
             try:
-                ret.return_value = task(task_cfg)
+                ret.return_value = task(job.task)
                 ret.status = JobStatus.COMPLETED
             except Exception as err:  # a failed job is a return, as in Hydra's run_job
                 ret.return_value = err
@@ -300,9 +510,10 @@ class StudyLauncherBase(Launcher):
         configure_log(master.hydra.hydra_logging, master.hydra.verbose)
         Path(str(master.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)
         loader = self.hydra_context.config_loader
-        cache = StructureCache(loader, master, group_checker(loader))
-        for overrides in job_overrides:
-            cache.config(overrides)
+        is_group = group_checker(loader)
+        cache = StructureCache(loader, master, is_group)
+        for overrides in covering_subset(job_overrides, is_group):  # a bad value stops here
+            cache.config(overrides, 0)
         try:
             for i in checked_jobs(job_overrides, cache.split):
                 cache.check(job_overrides[i], initial_job_idx + i)
@@ -327,6 +538,11 @@ class StudyLauncherBase(Launcher):
         _SWEEP.update(context=self.hydra_context, task=self.task_function, cache=cache,
                       jobs=job_overrides, first=initial_job_idx, master=master)
         n_jobs = len(job_overrides)
+        # What exists now (Hydra, the composed configs) lives for the whole sweep: keep it out
+        # of the collector's scans (a full scan of it cost a job ~10 ms) and, in forked
+        # workers, out of the copy-on-write pages a scan would touch.
+        gc.collect()
+        gc.freeze()
         try:
             if n_workers == 1:
                 return [ret for _, ret in _run_chunk(list(range(n_jobs)))]
@@ -336,11 +552,12 @@ class StudyLauncherBase(Launcher):
             results: dict[int, JobReturn] = {}
             with ProcessPoolExecutor(n_workers,
                                      mp_context=multiprocessing.get_context("fork")) as pool:
-                for done in pool.map(_run_chunk_in_worker, chunks):
+                for done in pool.map(_run_chunk, chunks):
                     results.update(done)
             return [results[i] for i in range(n_jobs)]
         finally:
             _SWEEP.clear()
+            gc.unfreeze()
 
 
 @dataclass(frozen=True)
@@ -363,7 +580,7 @@ class ChunkTask:
         _SWEEP.update(context=self.context, task=self.task, jobs=self.jobs, first=self.first,
                       cache=StructureCache(loader, self.master, group_checker(loader)),
                       master=self.master)
-        return [ret for _, ret in _run_chunk_in_worker(indices)]
+        return [ret for _, ret in _run_chunk(indices)]
 
 
 class ChunkedSubmititLauncherBase(StudyLauncherBase):

@@ -15,10 +15,12 @@ at once both succeed: the first rename wins and the second discards its copy.
 from __future__ import annotations
 
 import contextlib
+import glob
 import hashlib
 import json
 import os
 import shutil
+import socket
 import tempfile
 from collections.abc import Mapping
 from dataclasses import asdict, fields
@@ -109,9 +111,20 @@ def write_atomic(path: Path, write: Any) -> None:
         raise
 
 
+#: Parquet encoding (measured in benchmarks/: a 1,300-row run writes in half the time of zstd
+#: with dictionaries, in a smaller file): LZ4 pages, no dictionaries (measured values seldom
+#: repeat) and BYTE_STREAM_SPLIT for floating-point columns (their bytes grouped, so the
+#: compressor sees the slowly varying exponents together). Readable by pyarrow, pandas,
+#: DuckDB and polars.
+COMPRESSION = "lz4"
+
+
 def write_table(table: pa.Table, path: Path) -> None:
-    """Write a Parquet file atomically (zstd, one row group)."""
-    write_atomic(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
+    """Write a Parquet file atomically (one row group, see :data:`COMPRESSION`)."""
+    floats = [f.name for f in table.schema if pa.types.is_floating(f.type)]
+    write_atomic(path, lambda tmp: pq.write_table(
+        table, tmp, compression=COMPRESSION, use_dictionary=False,
+        column_encoding=dict.fromkeys(floats, "BYTE_STREAM_SPLIT")))
 
 
 def write_json(data: Mapping[str, Any], path: Path) -> None:
@@ -157,7 +170,9 @@ def store_run(store_dir: Path, run_id: str, result: SimulationResult,
     final = store_dir / run_id
     try:
         store_dir.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(dir=store_dir, prefix=f".{run_id}.", suffix=".tmp"))
+        _discard_stale_staging(store_dir, run_id)
+        staging = Path(tempfile.mkdtemp(dir=store_dir, prefix=_staging_prefix(run_id),
+                                        suffix=".tmp"))
     except OSError as err:
         raise _cannot_write(final, err, "store the run") from None
     try:
@@ -179,6 +194,31 @@ def store_run(store_dir: Path, run_id: str, result: SimulationResult,
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return final
+
+
+def _staging_prefix(run_id: str, pid: int | None = None) -> str:
+    """Staging directories are named after the run, host and process that write them."""
+    return f".{run_id}.{socket.gethostname()}.{os.getpid() if pid is None else pid}."
+
+
+def _discard_stale_staging(store_dir: Path, run_id: str) -> None:
+    """Remove the staging directories of ``run_id`` left by a process of this host that no
+    longer runs (a killed sweep); those of live processes and other hosts are left alone."""
+    host_prefix = f".{run_id}.{socket.gethostname()}."
+    for staging in store_dir.glob(f"{glob.escape(host_prefix)}*.tmp"):
+        pid = staging.name[len(host_prefix):].split(".", 1)[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
 
 
 def read_provenance(run_dir: Path) -> dict[str, Any]:
@@ -243,12 +283,20 @@ def link_or_copy(source: Path, target: Path) -> None:
     with contextlib.suppress(OSError):
         if target.exists() and os.path.samefile(source, target):
             return
-
-    def place(tmp: Path) -> None:
-        tmp.unlink()
-        try:
-            os.link(source, tmp)
-        except OSError:
-            shutil.copyfile(source, tmp)
-    write_atomic(target, place)
+    try:
+        os.link(source, target)  # the usual case: a new job directory
+        return
+    except FileExistsError:
+        pass
+    except OSError:
+        write_atomic(target, lambda tmp: shutil.copyfile(source, tmp))  # no hard links here
+        return
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")  # replace what is there
+    try:
+        os.link(source, tmp)
+        os.replace(tmp, target)
+    except OSError as err:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise _cannot_write(target, err) from None
 

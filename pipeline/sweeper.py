@@ -18,9 +18,20 @@ there is ``pipeline/plugins/hydra_plugins/lsd_study`` (:mod:`pipeline.plugins`),
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import lru_cache
 from typing import Any
 
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.core.override_parser.types import Override
+
 STRUCTURAL_PREFIXES = ("+", "~")
+
+
+@lru_cache(maxsize=4096)
+def parse_override(line: str) -> Override:
+    """One command-line override parsed by Hydra's grammar (cached: a sweep repeats a few
+    distinct lines many times, and a parsed override is only read)."""
+    return OverridesParser.create().parse_override(line)
 
 
 def is_structural(key: str, is_group: Callable[[str], bool]) -> bool:

@@ -14,7 +14,7 @@ from omegaconf import OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline.build import compose_config
-from pipeline.launcher import first_difference, to_yaml, workers
+from pipeline.launcher import dump_yaml, first_difference, workers
 
 SWEEP = ["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5"]
 
@@ -22,7 +22,7 @@ SWEEP = ["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5"]
 def test_yaml_is_omegaconfs():
     """The .hydra/ files are written through LibYAML, to the same text as OmegaConf's."""
     cfg = compose_config("diff=vcp", "manoeuvre=liftoff")
-    assert to_yaml(cfg) == OmegaConf.to_yaml(cfg)
+    assert dump_yaml(OmegaConf.to_container(cfg, enum_to_str=True)) == OmegaConf.to_yaml(cfg)
 
 
 def test_first_difference_names_the_key():

@@ -229,6 +229,26 @@ def test_resume_after_a_killed_sweep(tmp_path):
     assert not list((tmp_path / "store").glob(".*.tmp"))
 
 
+def test_staging_left_by_a_killed_writer_is_removed(tmp_path):
+    """A process killed while storing leaves its staging directory; the next store of that
+    run removes it if its process (named in it) is gone, and leaves a live writer's."""
+    from pipeline.build import build_inputs
+
+    cfg = compose_config("diff=open", "manoeuvre.speed_mps=15", "solver.dt_s=0.002")
+    physics = physics_config(cfg)
+    rid = run_id(physics)
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    left = tmp_path / f"{storage._staging_prefix(rid, int(dead))}abc.tmp"
+    live = tmp_path / f"{storage._staging_prefix(rid)}def.tmp"
+    for staging in (left, live):
+        staging.mkdir()
+        (staging / storage.TIMESERIES).write_bytes(b"partial")
+    storage.store_run(tmp_path, rid, build_inputs(cfg).simulate(), physics, {})
+    assert not left.exists() and live.exists()
+    storage.load_provenance(tmp_path / rid)
+
+
 @pytest.mark.parametrize("launcher", [
     ["hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2"],
     ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10"],
