@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import copy
 import gc
+import io
 import json
 import logging
 import math
@@ -34,6 +35,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from enum import Enum
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -63,6 +65,8 @@ log = logging.getLogger(__name__)
 #: Jobs whose configs are checked against Hydra's composition beyond the first of each
 #: structure (spread evenly over the sweep).
 CHECK_SAMPLE = 3
+#: Cached texts of scalar items (YamlBlocks) kept at most, beyond those of the composed data.
+SCALAR_TEXTS = 4096
 #: Chunks per worker: small enough to balance, large enough to amortise the hand-over.
 CHUNKS_PER_WORKER = 4
 
@@ -86,47 +90,115 @@ def dump_yaml(plain: Any) -> str:
                      Dumper=_FastDumper)
 
 
+def dump_documents(docs: Sequence[dict[str, Any]]) -> list[str]:
+    """:func:`dump_yaml` of each of several mappings, through one dumper: they are written as
+    one multi-document stream and cut at the document boundaries (each ``---`` line)."""
+    if not docs:
+        return []
+    stream = io.StringIO()
+    dumper = _FastDumper(stream, default_flow_style=False, allow_unicode=True,
+                         sort_keys=False)
+    ends = []
+    try:
+        dumper.open()
+        for doc in docs:
+            dumper.represent(doc)
+            ends.append(stream.tell())
+        dumper.close()
+    finally:
+        dumper.dispose()
+    text = stream.getvalue()
+    pieces = [text[start:end] for start, end in zip([0, *ends], ends, strict=False)]
+    for k in range(1, len(pieces)):
+        if not pieces[k].startswith("---\n"):
+            raise SelfCheckError(f"YAML document {k} does not start with ---: {pieces[k]!r}")
+        pieces[k] = pieces[k][4:]
+    return pieces
+
+
 class YamlBlocks:
-    """:func:`dump_yaml` of a structure's job configs, reusing the text of the blocks a job
-    left unchanged.
+    """:func:`dump_yaml` of a structure's job configs, reusing the text of what a job left
+    unchanged.
 
     A mapping's block-style YAML is its items' blocks one after another, each independent of
-    its siblings; so the text of each top-level item (or each item under one key, ``under``)
-    whose value is still the composed object (:func:`_patched` shares what it does not
-    change) is dumped once, and a job's file dumps only the items it changed.
+    its siblings. :func:`patched` shares every subtree a job does not change, so the text of
+    an item whose value is still a composed dict or list is dumped once and reused; an item
+    the job changed is dumped anew (a changed dict item by item in the same way), all of a
+    job's new pieces through one dumper (:func:`dump_documents`).
     """
 
     def __init__(self, *bases: dict[str, Any]) -> None:
         self.bases = bases  # kept alive: the ids below are theirs
-        self.shared = {id(value) for base in bases for node in (base, *base.values())
-                       if isinstance(node, dict) for value in node.values()
-                       if isinstance(value, dict | list)}
-        self.text: dict[tuple[str, int], str] = {}
+        self.shared: set[int] = set()
+        stack: list[Any] = list(bases)
+        while stack:
+            node = stack.pop()
+            if isinstance(node, dict | list):
+                self.shared.add(id(node))
+                stack.extend(node.values() if isinstance(node, dict) else node)
+        self.text: dict[tuple[tuple[str, ...], Any], str] = {}
 
-    def dump(self, plain: dict[str, Any], under: str | None = None) -> str:
-        items = plain if under is None else plain[under]
-        if not isinstance(items, dict) or not items or (under is not None and len(plain) > 1):
-            return dump_yaml(plain)
-        parts, pending = [] if under is None else [f"{under}:\n"], {}
+    def dump(self, *docs: dict[str, Any]) -> list[str]:
+        """The YAML text of each of ``docs`` (a job's plain task or ``{hydra: ...}`` data)."""
+        pieces: list[tuple[dict[str, Any], tuple[str, ...], Any]] = []
+        plans = [self._plan(doc, (), pieces) for doc in docs]
+        wrapped = []
+        for items, path, _ in pieces:
+            for key in reversed(path):
+                items = {key: items}
+            wrapped.append(items)
+        texts = [text.split("\n", len(path))[-1] if path else text
+                 for text, (_, path, _) in zip(dump_documents(wrapped), pieces, strict=True)]
+        for text, (_, _, cache_key) in zip(texts, pieces, strict=True):
+            if cache_key is not None:
+                self.text[cache_key] = text
+        return ["".join(part if isinstance(part, str) else texts[part] for part in plan)
+                for plan in plans]
+
+    def _plan(self, items: dict[str, Any], path: tuple[str, ...],
+              pieces: list[tuple[dict[str, Any], tuple[str, ...], Any]]) -> list[str | int]:
+        """The parts of the text of ``items`` under ``path``: cached text, or the index of a
+        piece (items, path, cache key) to dump."""
+        def piece(part: dict[str, Any], cache_key: Any = None) -> int:
+            pieces.append((part, path, cache_key))
+            return len(pieces) - 1
+
+        def scalars(part: dict[str, Any]) -> str | int:
+            """Text of scalar items, cached by their values (most repeat job after job)."""
+            cache_key = (path, tuple((k, type(v).__name__, repr(v)) for k, v in part.items()))
+            if len(self.text) > SCALAR_TEXTS:  # the ids and paths of a long sweep's jobs
+                self.text = {k: v for k, v in self.text.items() if isinstance(k[1], int)}
+            return self.text.get(cache_key) or piece(part, cache_key)
+
+        if not items or id(items) in self.shared:
+            return [piece(items)]
+        plan: list[str | int] = []
+        pending: dict[str, Any] = {}
         for key, value in items.items():
-            if id(value) not in self.shared:
-                pending[key] = value
+            if not isinstance(value, dict | list) or not value:
+                pending[key] = value  # scalars and empty containers: dumped together
                 continue
             if pending:
-                parts.append(self._dump(pending, under))
+                plan.append(scalars(pending))
                 pending = {}
-            if (key, id(value)) not in self.text:
-                self.text[key, id(value)] = self._dump({key: value}, under)
-            parts.append(self.text[key, id(value)])
+            if id(value) in self.shared:
+                cached = self.text.get((path, id(value)))
+                plan.append(cached if cached is not None
+                            else piece({key: value}, (path, id(value))))
+            elif isinstance(value, dict) and _plain_key(key):
+                plan.append("  " * len(path) + f"{key}:\n")
+                plan.extend(self._plan(value, (*path, key), pieces))
+            else:
+                plan.append(piece({key: value}))
         if pending:
-            parts.append(self._dump(pending, under))
-        return "".join(parts)
+            plan.append(scalars(pending))
+        return plan
 
-    @staticmethod
-    def _dump(items: dict[str, Any], under: str | None) -> str:
-        if under is None:
-            return dump_yaml(items)
-        return dump_yaml({under: items}).split("\n", 1)[1]
+
+@lru_cache(maxsize=1024)
+def _plain_key(key: Any) -> bool:
+    """Whether LibYAML writes ``key`` as itself (unquoted), so its header line is known."""
+    return isinstance(key, str) and dump_yaml({key: 0}) == f"{key}: 0\n"
 
 
 def first_difference(ours: Any, hydra: Any, path: str = "") -> str | None:
@@ -157,13 +229,18 @@ def apply_values(cfg: DictConfig, overrides: list[Override]) -> None:
     ConfigLoaderImpl._apply_overrides_to_config(overrides, cfg)
 
 
+#: Hydra's job log file (hydra/conf/hydra/job_logging/default.yaml): formatted directly, any
+#: other template resolved by OmegaConf
+HYDRA_LOG_FILE = "${hydra.runtime.output_dir}/${hydra.job.name}.log"
+
+
 @dataclass(frozen=True)
 class LoggingPlan:
     """A structure's job logging, where only its file names depend on the job (the usual:
     ``${hydra.runtime.output_dir}/${hydra.job.name}.log``)."""
 
     key: str  #: the configuration, unresolved, and ``hydra.verbose``
-    files: tuple[str, ...]  #: the handlers with a file name
+    files: dict[str, str]  #: the handlers with a file name, and its template
     loggers: tuple[str, ...]  #: the named loggers it configures
 
     @classmethod
@@ -173,9 +250,9 @@ class LoggingPlan:
         if not config:
             return None
         handlers = config.get("handlers") or {}
-        files = tuple(name for name, h in handlers.items() if "filename" in h)
+        files = {name: h["filename"] for name, h in handlers.items() if "filename" in h}
         key = json.dumps([config, hydra["verbose"]], sort_keys=True, default=str)
-        per_job = json.dumps([handlers[name]["filename"] for name in files], default=str)
+        per_job = json.dumps(list(files.values()), default=str)
         if key.count("${") != per_job.count("${"):
             return None
         return cls(key, files, tuple(config.get("loggers") or ()))
@@ -282,11 +359,11 @@ class StructureCache:
             job.output_dir = os.path.abspath(os.path.join(entry.sweep_dir,
                                                           _subdir(node, num)))
             node.runtime.output_dir = job.output_dir
-            job.hydra_plain = _patched(entry.hydra_base, {
+            job.hydra_plain = patched(entry.hydra_base, {
                 "overrides.task": task_lines, "job.override_dirname": override_dirname,
                 "job.id": node.job.id, "job.num": node.job.num,
                 "runtime.output_dir": job.output_dir})
-        job.task_plain = _patched(entry.task_base, {
+        job.task_plain = patched(entry.task_base, {
             key: _plain_value(job.task, key) for key in composed})
         return job
 
@@ -307,9 +384,11 @@ class StructureCache:
             where = first_difference(plain, view)
             if key is None and where is not None:
                 key = f"{where} (the job's plain {name} data)"
-        for plain, under in ((built.task_plain, None), ({"hydra": built.hydra_plain}, "hydra")):
-            if key is None and built.yaml.dump(plain, under) != dump_yaml(plain):
-                key = f"{under or 'task'} (the job's .hydra/ text)"
+        docs = {"config.yaml": built.task_plain, "hydra.yaml": {"hydra": built.hydra_plain}}
+        for (name, plain), text in zip(docs.items(), built.yaml.dump(*docs.values()),
+                                       strict=True):
+            if key is None and text != dump_yaml(plain):
+                key = f"{name} (the job's .hydra/ text)"
         if key is not None:
             raise SelfCheckError(
                 f"launcher self-check: job {job} ({' '.join(overrides)}): the config differs "
@@ -333,7 +412,7 @@ def _plain_value(cfg: DictConfig, key: str) -> Any:
     return value.name if isinstance(value, Enum) else value
 
 
-def _patched(plain: dict[str, Any], fields: dict[str, Any]) -> dict[str, Any]:
+def patched(plain: dict[str, Any], fields: dict[str, Any]) -> dict[str, Any]:
     """A copy of ``plain`` with the dotted ``fields`` set, sharing every untouched subtree."""
     out = dict(plain)
     for dotted, value in fields.items():
@@ -388,9 +467,12 @@ class JobLogging:
             configure_log(log_config, job.cfg.hydra.verbose)
             self.last = None if plan is None else plan.key
             return
-        for name in plan.files:
+        for name, template in plan.files.items():
             handler = handlers[name]
-            handler.baseFilename = os.path.abspath(str(log_config.handlers[name].filename))
+            filename = (f"{job.output_dir}/{job.cfg.hydra.job.name}.log"
+                        if template == HYDRA_LOG_FILE
+                        else str(log_config.handlers[name].filename))
+            handler.baseFilename = os.path.abspath(filename)
             previous = handler.setStream(handler._open())
             if previous is not None:
                 previous.close()
@@ -447,13 +529,13 @@ def run_study_job(context: HydraContext, task: TaskFunction, job: JobConfig) -> 
         ret = SnapshotJobReturn(job.task_plain, hydra_plain,
                                 overrides=list(job.hydra_plain["overrides"]["task"]),
                                 working_dir=os.getcwd())
-        Path(job.output_dir).mkdir(parents=True, exist_ok=True)
+        subdir = config.hydra.output_subdir
+        hydra_output = Path(job.output_dir) / str(subdir) if subdir is not None else None
+        (hydra_output or Path(job.output_dir)).mkdir(parents=True, exist_ok=True)
         JOB_LOGGING.configure(job)
-        if config.hydra.output_subdir is not None:
-            hydra_output = Path(job.output_dir) / str(config.hydra.output_subdir)
-            hydra_output.mkdir(parents=True, exist_ok=True)
-            for name, text in (("config.yaml", job.yaml.dump(job.task_plain)),
-                               ("hydra.yaml", job.yaml.dump(hydra_plain, "hydra")),
+        if hydra_output is not None:
+            texts = job.yaml.dump(job.task_plain, hydra_plain)
+            for name, text in (("config.yaml", texts[0]), ("hydra.yaml", texts[1]),
                                ("overrides.yaml", dump_yaml(ret.overrides))):
                 (hydra_output / name).write_text(text, encoding="utf-8")
         with env_override(config.hydra.job.env_set):

@@ -24,6 +24,7 @@ import socket
 import tempfile
 from collections.abc import Mapping
 from dataclasses import asdict, fields
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -111,6 +112,39 @@ def write_atomic(path: Path, write: Any) -> None:
         raise
 
 
+def write_bytes(path: Path, data: bytes | memoryview) -> None:
+    """:func:`write_atomic` of bytes in memory: one open, written, fsynced, renamed."""
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except FileNotFoundError:
+        write_atomic(path, lambda tmp: Path(tmp).write_bytes(data))  # makes the folder
+        return
+    except OSError as err:
+        raise _cannot_write(path, err) from None
+    try:
+        try:
+            _write_all(fd, data)
+            os.fchmod(fd, 0o644)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+    except OSError as err:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise _cannot_write(path, err) from None
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _write_all(fd: int, data: bytes | memoryview) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
 #: Parquet encoding (measured in benchmarks/: a 1,300-row run writes in half the time of zstd
 #: with dictionaries, in a smaller file): LZ4 pages, no dictionaries (measured values seldom
 #: repeat) and BYTE_STREAM_SPLIT for floating-point columns (their bytes grouped, so the
@@ -119,17 +153,27 @@ def write_atomic(path: Path, write: Any) -> None:
 COMPRESSION = "lz4"
 
 
-def write_table(table: pa.Table, path: Path) -> None:
-    """Write a Parquet file atomically (one row group, see :data:`COMPRESSION`)."""
+def parquet_bytes(table: pa.Table) -> memoryview:
+    """A table as a Parquet file in memory (one row group, see :data:`COMPRESSION`); it is
+    written in one call (pyarrow's many small writes to a file cost more than encoding)."""
     floats = [f.name for f in table.schema if pa.types.is_floating(f.type)]
-    write_atomic(path, lambda tmp: pq.write_table(
-        table, tmp, compression=COMPRESSION, use_dictionary=False,
-        column_encoding=dict.fromkeys(floats, "BYTE_STREAM_SPLIT")))
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, compression=COMPRESSION, use_dictionary=False,
+                   column_encoding=dict.fromkeys(floats, "BYTE_STREAM_SPLIT"))
+    return memoryview(sink.getvalue())
+
+
+def write_table(table: pa.Table, path: Path) -> None:
+    """Write a Parquet file atomically (:func:`parquet_bytes`, :func:`write_bytes`)."""
+    write_bytes(path, parquet_bytes(table))
+
+
+def json_bytes(data: Mapping[str, Any]) -> bytes:
+    return (json.dumps(data, indent=2, sort_keys=True, default=str) + "\n").encode()
 
 
 def write_json(data: Mapping[str, Any], path: Path) -> None:
-    text = json.dumps(data, indent=2, sort_keys=True, default=str) + "\n"
-    write_atomic(path, lambda tmp: Path(tmp).write_text(text))
+    write_bytes(path, json_bytes(data))
 
 
 def units_json(columns: list[str]) -> bytes:
@@ -138,16 +182,26 @@ def units_json(columns: list[str]) -> bytes:
 
 
 def _metadata(run_id: str, config: Mapping[str, Any], columns: list[str]) -> dict:
-    return {b"run_id": run_id.encode(), b"units": units_json(columns),
+    return {b"run_id": run_id.encode(), b"units": _units_json(tuple(columns)),
             b"config": json.dumps(config, sort_keys=True).encode()}
+
+
+@lru_cache(maxsize=64)
+def _units_json(columns: tuple[str, ...]) -> bytes:
+    return units_json(list(columns))
+
+
+#: The stored time series' columns and types (lsd_core.channels)
+TIMESERIES_SCHEMA = pa.schema([(c.name, pa.from_numpy_dtype(np.dtype(c.dtype)))
+                               for c in CHANNELS])
 
 
 def timeseries_table(result: SimulationResult, run_id: str,
                      config: Mapping[str, Any]) -> pa.Table:
     """The time series as an Arrow table with units, run id and config in its metadata."""
-    schema = pa.schema([(c.name, pa.from_numpy_dtype(np.dtype(c.dtype))) for c in CHANNELS])
-    table = pa.table({c.name: result.channels[c.name] for c in CHANNELS}, schema=schema)
-    return table.replace_schema_metadata(_metadata(run_id, config, table.column_names))
+    schema = TIMESERIES_SCHEMA.with_metadata(
+        _metadata(run_id, config, TIMESERIES_SCHEMA.names))
+    return pa.Table.from_arrays([result.channels[c.name] for c in CHANNELS], schema=schema)
 
 
 def result_row(result: SimulationResult) -> dict[str, Any]:
@@ -176,11 +230,12 @@ def store_run(store_dir: Path, run_id: str, result: SimulationResult,
     except OSError as err:
         raise _cannot_write(final, err, "store the run") from None
     try:
-        write_table(timeseries_table(result, run_id, config), staging / TIMESERIES)
-        write_table(table_from_rows([result_row(result)], run_id, config), staging / RESULT)
-        checksums = {name: sha256_file(staging / name) for name in (TIMESERIES, RESULT)}
-        write_json({**provenance, "run_id": run_id, "config": config, "sha256": checksums},
-                   staging / PROVENANCE)
+        files = {TIMESERIES: parquet_bytes(timeseries_table(result, run_id, config)),
+                 RESULT: parquet_bytes(table_from_rows([result_row(result)], run_id, config))}
+        checksums = {name: hashlib.sha256(data).hexdigest() for name, data in files.items()}
+        files[PROVENANCE] = json_bytes({**provenance, "run_id": run_id, "config": config,
+                                        "sha256": checksums})
+        _write_synced(staging, files)
         try:
             os.rename(staging, final)
         except OSError:
@@ -194,6 +249,22 @@ def store_run(store_dir: Path, run_id: str, result: SimulationResult,
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return final
+
+
+def _write_synced(folder: Path, files: dict[str, bytes | memoryview]) -> None:
+    """Write new files into ``folder`` (a staging directory: the rename of the directory is
+    the atomic step), then fsync them one after another (no file created between the
+    fsyncs, so the journal commits once)."""
+    fds = []
+    try:
+        for name, data in files.items():
+            fds.append(os.open(folder / name, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644))
+            _write_all(fds[-1], data)
+        for fd in fds:
+            os.fsync(fd)
+    finally:
+        for fd in fds:
+            os.close(fd)
 
 
 def _staging_prefix(run_id: str, pid: int | None = None) -> str:

@@ -3,6 +3,7 @@ composition per config structure, and its self-check."""
 
 from __future__ import annotations
 
+import copy
 import os
 import subprocess
 import sys
@@ -14,7 +15,14 @@ from omegaconf import OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline.build import compose_config
-from pipeline.launcher import dump_yaml, first_difference, workers
+from pipeline.launcher import (
+    YamlBlocks,
+    dump_documents,
+    dump_yaml,
+    first_difference,
+    patched,
+    workers,
+)
 
 SWEEP = ["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5"]
 
@@ -23,6 +31,20 @@ def test_yaml_is_omegaconfs():
     """The .hydra/ files are written through LibYAML, to the same text as OmegaConf's."""
     cfg = compose_config("diff=vcp", "manoeuvre=liftoff")
     assert dump_yaml(OmegaConf.to_container(cfg, enum_to_str=True)) == OmegaConf.to_yaml(cfg)
+
+
+def test_reused_yaml_blocks_give_the_full_dump():
+    """The .hydra/ text of a job, from cached blocks of what it left unchanged, is the text of
+    a full dump, whatever values it changed (signed zeros, strings that read as bools or
+    numbers, None, empty containers)."""
+    base = {"hydra": {"run": {"dir": "out"}, "job": {"num": 0, "config": {"k": [1, 2]}},
+                      "mode": "MULTIRUN", "env": {}}, "diff": {"preload_n": 0.0, "x": "on"}}
+    blocks = YamlBlocks(base)
+    for value in (0.0, -0.0, "true", "1e3", 5, None, "a b: c", [], {"k": "v"}, 0.0):
+        docs = [patched(base, {"hydra.job.num": value, "diff.preload_n": copy.copy(value)}),
+                patched(base, {"diff.x": value})]
+        assert blocks.dump(*docs) == [dump_yaml(doc) for doc in docs] \
+            == dump_documents(docs)
 
 
 def test_first_difference_names_the_key():
