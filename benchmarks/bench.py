@@ -116,6 +116,15 @@ def _stamp(line: str) -> datetime:
     return datetime.strptime(line[1:24], "%Y-%m-%d %H:%M:%S,%f")
 
 
+def overhead_per_job(tmp: Path, name: str, steady_s: float, n_workers: int) -> float:
+    """Seconds per job beyond its simulation: the steady time per job times the workers,
+    less the mean simulation wall time the sweep summary records."""
+    import pyarrow.parquet as pq
+
+    sims = pq.read_table(tmp / name / "summary.parquet", columns=["sim_wall_time_s"])
+    return steady_s * n_workers - statistics.fmean(sims.column(0).to_pylist())
+
+
 def sweep(args: list[str], tmp: Path, name: str) -> tuple[float, int, float, float]:
     """Wall time, job count, the time until Hydra starts launching (its start-up and the
     sweeper's validation, in the parent process) and the steady job time: seconds per job
@@ -161,6 +170,9 @@ def sweeps(tmp: Path) -> dict:
         out[f"40-run sweep, {name}_s"] = wall
         out[f"  start-up and validation before launch ({name})_s"] = before_launch
         out[f"  steady time per job ({name})_s"] = steady
+        out[f"  overhead per job beyond its simulation ({name})_s"] = overhead_per_job(
+            tmp, "forty-" + name.replace(" ", "-").replace("=", ""), steady,
+            1 if "n_jobs=1" in name else 2)
     out["speed-up 1 -> 2 workers"] = (out["40-run sweep, project n_jobs=1_s"]
                                       / out["40-run sweep, project n_jobs=2_s"])
     wall, rows, _, _ = sweep(["diff=open,vcp", "manoeuvre.speed_mps=range(15,25,0.2)",
@@ -188,6 +200,8 @@ def scale(tmp: Path) -> dict:
     return {"runs": rows, "wall_s": wall, "runs_per_s": rows / wall,
             "start-up and validation before launch_s": before_launch,
             "steady time per job (2 workers)_s": steady,
+            "overhead per job beyond its simulation (2 workers)_s": overhead_per_job(
+                tmp, "doe", steady, 2),
             "peak RSS of the sweep's processes_MB": max(job_rss, before) / 1024,
             "aggregation_s": agg_wall, "report_s": rep_wall,
             "peak RSS incl. aggregation and report_MB": report_rss / 1024,

@@ -34,8 +34,20 @@ def code_digest() -> str:
 def physics_config(cfg: DictConfig) -> dict[str, Any]:
     """The resolved physics groups as plain data, unset fields dropped, .tir file hashed."""
     physics = {group: build.plain(cfg[group]) for group in build.PHYSICS_GROUPS}
-    physics["tyre"]["tir_sha256"] = sha256_file(build.tir_path(physics["tyre"]))
+    physics["tyre"]["tir_sha256"] = file_sha256(build.tir_path(physics["tyre"]))
     return physics
+
+
+def file_sha256(path: Path) -> str:
+    """sha256 of a file, computed once per file version (modification time and size) in a
+    process: every job of a sweep hashes the same .tir file."""
+    stat = path.stat()
+    return _sha256_of(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+@lru_cache(maxsize=16)
+def _sha256_of(path: str, mtime_ns: int, size: int) -> str:
+    return sha256_file(Path(path))
 
 
 def run_id(physics: dict[str, Any]) -> str:

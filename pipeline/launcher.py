@@ -353,7 +353,7 @@ class StructureCache:
             exclude_keys=dirname["exclude_keys"])
         node = job.cfg.hydra
         with read_write(node), open_dict(node):
-            node.overrides.task = task_lines
+            _set_lines(node.overrides.task, task_lines)
             node.job.override_dirname = override_dirname
             node.job.id = node.job.num = num
             job.output_dir = os.path.abspath(os.path.join(entry.sweep_dir,
@@ -393,6 +393,17 @@ class StructureCache:
             raise SelfCheckError(
                 f"launcher self-check: job {job} ({' '.join(overrides)}): the config differs "
                 f"from Hydra's own composition at {key}; run with hydra/launcher=basic")
+
+
+def _set_lines(node: ListConfig, lines: list[str]) -> None:
+    """Set a list of strings in place, only its items that differ (assigning a new list to a
+    schema-typed node costs more than the rest of a job's config)."""
+    if len(node) != len(lines):
+        node._set_value(lines)
+        return
+    for i, line in enumerate(lines):
+        if node[i] != line:
+            node[i] = line
 
 
 def _subdir(hydra: DictConfig, num: int) -> str:
@@ -479,6 +490,24 @@ class JobLogging:
 
 
 JOB_LOGGING = JobLogging()
+
+
+def _check_job(i: int) -> str | None:
+    """The self-check of job ``i`` of the sweep (:meth:`StructureCache.check`): None if it
+    passes, else the one-line error."""
+    try:
+        _SWEEP["cache"].check(_SWEEP["jobs"][i], _SWEEP["first"] + i)
+    except SelfCheckError as err:
+        return f"error: {err}"
+    return None
+
+
+def _stop_on_difference(errors: Any) -> None:
+    """Exit with status 1 and the first self-check error, if any."""
+    for error in errors:
+        if error is not None:
+            print(error, file=sys.stderr)
+            raise SystemExit(1)
 
 
 class SnapshotJobReturn(JobReturn):
@@ -583,10 +612,9 @@ class StudyLauncherBase(Launcher):
         self.config, self.hydra_context, self.task_function = (config, hydra_context,
                                                                task_function)
 
-    def _checked_cache(self, job_overrides: Sequence[Sequence[str]],
-                       initial_job_idx: int) -> StructureCache:
-        """Logging and the sweep folder set up, every job's values applied (a bad one stops
-        the sweep here) and the self-check passed; else one line and exit status 1."""
+    def _prepared_cache(self, job_overrides: Sequence[Sequence[str]]) -> StructureCache:
+        """Logging and the sweep folder set up, every structure composed and every value
+        applied once (a bad one stops the sweep here)."""
         assert self.config is not None and self.hydra_context is not None
         master = self.config
         configure_log(master.hydra.hydra_logging, master.hydra.verbose)
@@ -594,14 +622,19 @@ class StudyLauncherBase(Launcher):
         loader = self.hydra_context.config_loader
         is_group = group_checker(loader)
         cache = StructureCache(loader, master, is_group)
-        for overrides in covering_subset(job_overrides, is_group):  # a bad value stops here
+        for overrides in covering_subset(job_overrides, is_group):
             cache.config(overrides, 0)
+        return cache
+
+    def _checked_cache(self, job_overrides: Sequence[Sequence[str]],
+                       initial_job_idx: int) -> StructureCache:
+        """:meth:`_prepared_cache` and the self-check passed in this process."""
+        cache = self._prepared_cache(job_overrides)
+        _SWEEP.update(cache=cache, jobs=job_overrides, first=initial_job_idx)
         try:
-            for i in checked_jobs(job_overrides, cache.split):
-                cache.check(job_overrides[i], initial_job_idx + i)
-        except SelfCheckError as err:
-            print(f"error: {err}", file=sys.stderr)
-            raise SystemExit(1) from None
+            _stop_on_difference(map(_check_job, checked_jobs(job_overrides, cache.split)))
+        finally:
+            _SWEEP.clear()
         return cache
 
     def launch(self, job_overrides: Sequence[Sequence[str]],
@@ -610,7 +643,8 @@ class StudyLauncherBase(Launcher):
         assert self.config is not None and self.hydra_context is not None
         assert self.task_function is not None
         master = self.config
-        cache = self._checked_cache(job_overrides, initial_job_idx)
+        cache = self._prepared_cache(job_overrides)
+        checks = checked_jobs(job_overrides, cache.split)
         n_workers = workers(self.n_jobs, len(job_overrides))
         log.info(f"Launching {len(job_overrides)} jobs locally, {n_workers} worker"
                  f"{'s' if n_workers > 1 else ''}, {len(cache.bases)} composition"
@@ -627,6 +661,7 @@ class StudyLauncherBase(Launcher):
         gc.freeze()
         try:
             if n_workers == 1:
+                _stop_on_difference(map(_check_job, checks))
                 return [ret for _, ret in _run_chunk(list(range(n_jobs)))]
             size = max(1, math.ceil(n_jobs / (n_workers * CHUNKS_PER_WORKER)))
             chunks = [list(range(start, min(start + size, n_jobs)))
@@ -634,6 +669,8 @@ class StudyLauncherBase(Launcher):
             results: dict[int, JobReturn] = {}
             with ProcessPoolExecutor(n_workers,
                                      mp_context=multiprocessing.get_context("fork")) as pool:
+                # the self-check's Hydra compositions in parallel, all before any job runs
+                _stop_on_difference(pool.map(_check_job, checks))
                 for done in pool.map(_run_chunk, chunks):
                     results.update(done)
             return [results[i] for i in range(n_jobs)]
