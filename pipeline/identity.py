@@ -18,9 +18,7 @@ from omegaconf import DictConfig
 
 from lsd_core.compiled import source_digest
 from pipeline import build
-from pipeline.storage import sha256_file
-
-RUN_ID_LENGTH = 16
+from pipeline.storage import RUN_ID_LENGTH, sha256_file
 
 
 @lru_cache(maxsize=1)

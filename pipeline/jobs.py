@@ -119,7 +119,9 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
             raise
         log.exception("job %s failed", row["job"])
         row["error"] = f"internal error: {type(err).__name__}: {err}".splitlines()[0]
-    storage.write_table(storage.table_from_rows([row], row["run_id"]), out_dir / SUMMARY)
+    # a view of the stored run (rewritten by a rerun), so not fsynced (storage.write_bytes)
+    storage.write_table(storage.table_from_rows([row], row["run_id"]), out_dir / SUMMARY,
+                        sync=False)
     log.info(_progress_line(row, overrides, sweep_dir if multirun else None,
                             time.perf_counter() - started))
     if not multirun and row["status"] != "ok":

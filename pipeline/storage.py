@@ -15,7 +15,6 @@ at once both succeed: the first rename wins and the second discards its copy.
 from __future__ import annotations
 
 import contextlib
-import glob
 import hashlib
 import json
 import os
@@ -38,6 +37,8 @@ from lsd_core.simulate import SimulationResult, Summary
 #: The file names of a stored run, of a job or sweep summary, of a job's provenance.
 TIMESERIES, RESULT, PROVENANCE = "timeseries.parquet", "result.parquet", "provenance.json"
 SUMMARY = "summary.parquet"
+#: Hex digits of a run id (its directory name in the store; pipeline.identity makes them).
+RUN_ID_LENGTH = 16
 #: Units of the named columns (channels and summary numbers); other columns (swept overrides)
 #: get theirs from the suffix of their name.
 _UNITS = {**UNITS, **{f.name: f.metadata["unit"] for f in fields(Summary)}}
@@ -112,8 +113,12 @@ def write_atomic(path: Path, write: Any) -> None:
         raise
 
 
-def write_bytes(path: Path, data: bytes | memoryview) -> None:
-    """:func:`write_atomic` of bytes in memory: one open, written, fsynced, renamed."""
+def write_bytes(path: Path, data: bytes | memoryview, sync: bool = True) -> None:
+    """:func:`write_atomic` of bytes in memory: one open, written, fsynced, renamed.
+
+    ``sync=False`` skips the fsync, for a file that is a view of results stored elsewhere
+    (a job's summary row: after a power loss the sweep's rerun rewrites it); it is still
+    renamed into place whole, so no process ever reads it half-written."""
     try:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     except FileNotFoundError:
@@ -125,7 +130,8 @@ def write_bytes(path: Path, data: bytes | memoryview) -> None:
         try:
             _write_all(fd, data)
             os.fchmod(fd, 0o644)
-            os.fsync(fd)
+            if sync:
+                os.fsync(fd)
         finally:
             os.close(fd)
         os.replace(tmp, path)
@@ -163,9 +169,9 @@ def parquet_bytes(table: pa.Table) -> memoryview:
     return memoryview(sink.getvalue())
 
 
-def write_table(table: pa.Table, path: Path) -> None:
+def write_table(table: pa.Table, path: Path, sync: bool = True) -> None:
     """Write a Parquet file atomically (:func:`parquet_bytes`, :func:`write_bytes`)."""
-    write_bytes(path, parquet_bytes(table))
+    write_bytes(path, parquet_bytes(table), sync)
 
 
 def json_bytes(data: Mapping[str, Any]) -> bytes:
@@ -224,7 +230,7 @@ def store_run(store_dir: Path, run_id: str, result: SimulationResult,
     final = store_dir / run_id
     try:
         store_dir.mkdir(parents=True, exist_ok=True)
-        _discard_stale_staging(store_dir, run_id)
+        _discard_stale_staging(store_dir)
         staging = Path(tempfile.mkdtemp(dir=store_dir, prefix=_staging_prefix(run_id),
                                         suffix=".tmp"))
     except OSError as err:
@@ -272,14 +278,26 @@ def _staging_prefix(run_id: str, pid: int | None = None) -> str:
     return f".{run_id}.{socket.gethostname()}.{os.getpid() if pid is None else pid}."
 
 
-def _discard_stale_staging(store_dir: Path, run_id: str) -> None:
-    """Remove the staging directories of ``run_id`` left by a process of this host that no
-    longer runs (a killed sweep); those of live processes and other hosts are left alone."""
-    host_prefix = f".{run_id}.{socket.gethostname()}."
-    for staging in store_dir.glob(f"{glob.escape(host_prefix)}*.tmp"):
-        pid = staging.name[len(host_prefix):].split(".", 1)[0]
-        if pid.isdigit() and not _alive(int(pid)):
+def _discard_stale_staging(store_dir: Path) -> None:
+    """Remove the staging directories left in ``store_dir`` by processes of this host that no
+    longer run (a killed sweep); those of live processes and other hosts are left alone.
+    Once per store in a process (a listing of a large store is not free)."""
+    if store_dir in _CLEANED:
+        return
+    _CLEANED.add(store_dir)
+    host = socket.gethostname()
+    for staging in store_dir.glob(".*.tmp"):
+        # .<run id>.<host>.<pid>.<random>.tmp (_staging_prefix and mkdtemp)
+        parts = staging.name[1:-len(".tmp")].split(".", 1)
+        if len(parts) != 2 or len(parts[0]) != RUN_ID_LENGTH:
+            continue
+        rest = parts[1].rsplit(".", 2)
+        if len(rest) == 3 and rest[0] == host and rest[1].isdigit() \
+                and not _alive(int(rest[1])):
             shutil.rmtree(staging, ignore_errors=True)
+
+
+_CLEANED: set[Path] = set()
 
 
 def _alive(pid: int) -> bool:
