@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run results standard test verify clean
+.PHONY: run results standard test verify notebook clean
 
 # The project, editable, with the test tools and Hydra's parallel launchers (its own Hydra
 # plugins come with it: pipeline/plugins).
@@ -48,6 +48,11 @@ verify: $(STAMP)  ## re-simulate the stored paper study and compare it bit for b
 test: $(STAMP)  ## lint, then the whole test suite
 	$(BIN)/python -m ruff check .
 	$(BIN)/python -m pytest -q
+
+# JupyterLab on the analysis notebook (it finds the project and its outputs wherever it runs)
+notebook: $(STAMP)  ## open notebooks/analysis.ipynb in JupyterLab
+	$(BIN)/python -m pip install --quiet -e '.[notebook]'
+	$(BIN)/jupyter lab notebooks/analysis.ipynb
 
 clean:
 	rm -rf $(VENV) outputs/*/

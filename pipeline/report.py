@@ -403,8 +403,17 @@ def skidpan_limits(study: Study) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def fmt(value: float, digits: int, sign: bool = False, missing: str = "-") -> str:
+    """``value`` to ``digits`` decimals (with its sign if ``sign``), ``missing`` for NaN; a
+    value that rounds to zero prints as 0 (never -0.00)."""
+    if value is None or math.isnan(value):
+        return missing
+    text = f"{value:+.{digits}f}" if sign else f"{value:.{digits}f}"
+    return text.replace("-", "+" if sign else "", 1) if float(text) == 0.0 else text
+
+
 def _cell(value: float, digits: int) -> str:
-    return "missing" if math.isnan(value) else f"{value:.{digits}f}"
+    return fmt(value, digits, missing="missing")
 
 
 def _wide(table: pd.DataFrame) -> list[list[str]]:
@@ -415,7 +424,7 @@ def _wide(table: pd.DataFrame) -> list[list[str]]:
         name = ("Manoeuvre time (s)" if metric == "manoeuvre_time_s"
                 else "Peak lateral acceleration (m/s^2)")
         cells = [f"{_cell(r.ours, digits)} ({r.paper:.{digits}f}, "
-                 f"{'-' if math.isnan(r.difference) else f'{r.difference:+.{digits}f}'})"
+                 f"{fmt(r.difference, digits, sign=True)})"
                  for r in group.itertuples()]
         lines.append([f"{name}, {speed:g} m/s", *cells])
     return lines
@@ -436,7 +445,7 @@ def write_tables(study: Study, out: Path) -> dict[str, pd.DataFrame]:
     sp_md = ["| diff | ours (m/s^2) | paper (m/s^2) | ours - paper |", "|---|---|---|---|"]
     sp_md += [f"| {r.diff} | {_cell(r.ours, 2)} | "
               f"{'not stated' if math.isnan(r.paper) else f'{r.paper:.1f}'} | "
-              f"{'-' if math.isnan(r.difference) else f'{r.difference:+.2f}'} |"
+              f"{fmt(r.difference, 2, sign=True)} |"
               for r in sp.itertuples()]
     for name, lines in (("table1.md", md), ("table1.tex", tex), ("skidpan_limits.md", sp_md)):
         text = "\n".join(lines) + "\n"
@@ -520,7 +529,7 @@ def _paper_parts(tables: dict[str, pd.DataFrame]) -> list[str]:
     parts.append("<h2>Skid pan lateral acceleration limits (m/s^2)</h2>" + _html_table(
         ["diff", "ours", "paper", "ours - paper"],
         [[r.diff, _cell(r.ours, 2), "not stated" if math.isnan(r.paper) else f"{r.paper:.1f}",
-          "-" if math.isnan(r.difference) else f"{r.difference:+.2f}"]
+          fmt(r.difference, 2, sign=True)]
          for r in sp.itertuples()]))
     parts += [f"<figure><img src='{name}.png' width='100%'><figcaption>"
               f"{html.escape(caption)}</figcaption></figure>" for name, caption in CAPTIONS.items()]

@@ -147,16 +147,56 @@ def test_verify_passes_on_untouched_results(study):
     assert "2 runs, 0 mismatched or corrupt" in done.stdout
 
 
-def test_notebook_runs_on_a_sweep(study, monkeypatch):
-    path = ROOT / "notebooks" / "analysis.ipynb"
-    stored = nbformat.read(path, as_version=4)
+@pytest.fixture(scope="module")
+def preload(tmp_path_factory):
+    """A user's own sweep: the plate differential's preload at a Table 1 speed."""
+    tmp = tmp_path_factory.mktemp("preload")
+    run_py("run.py", "-m", "diff=plate", "diff.preload_n=0,2000,4000", "manoeuvre.speed_mps=15",
+           f"store_dir={tmp / 'store'}", f"hydra.sweep.dir={tmp / 'sweep'}")
+    return tmp / "sweep"
+
+
+def run_notebook(sweep: Path, monkeypatch) -> list[dict]:
+    """Execute the stored notebook as Jupyter does, its kernel started in notebooks/ (the
+    project not on the kernel's path), on ``sweep``; the outputs of its code cells."""
+    stored = nbformat.read(ROOT / "notebooks" / "analysis.ipynb", as_version=4)
     assert all(not c.get("outputs") for c in stored.cells if c.cell_type == "code")
-    monkeypatch.setenv("LSD_SWEEP_DIR", str(study / "corner"))
+    monkeypatch.setenv("LSD_SWEEP_DIR", str(sweep))
+    monkeypatch.delenv("PYTHONPATH", raising=False)
     NotebookClient(stored, timeout=300, kernel_name="python3",
-                   resources={"metadata": {"path": str(ROOT)}}).execute()
-    printed = "".join(o.get("text", "") for c in stored.cells if c.cell_type == "code"
-                      for o in c.get("outputs", []))
-    assert "manoeuvre time (s): open" in printed
+                   resources={"metadata": {"path": str(ROOT / "notebooks")}}).execute()
+    return [o for c in stored.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+
+
+@pytest.mark.parametrize(("sweep", "swept", "figures"), [
+    ("corner", "diff, manoeuvre.speed_mps", 3),
+    ("skidpan", "diff", 3),
+    ("preload", "diff.preload_n", 3),
+])
+def test_notebook_runs_on_any_sweep_from_its_folder(study, preload, monkeypatch, sweep, swept,
+                                                    figures):
+    """The notebook on the paper's corner and skid pan sweeps and on a user's preload sweep:
+    the swept parameters found, every headline plot, channels and comparison drawn."""
+    outputs = run_notebook(preload if sweep == "preload" else study / sweep, monkeypatch)
+    printed = "".join(o.get("text", "") for o in outputs)
+    assert f"swept: {swept}\n" in printed
+    assert sum("image/png" in o.get("data", {}) for o in outputs) >= figures
+    tables = "".join(o.get("data", {}).get("text/plain", "") for o in outputs)
+    assert "B - A" in tables
+    assert "manoeuvre_time_s" in tables or "lateral_acceleration_limit_mps2" in tables
+    assert not [o for o in outputs if o.get("output_type") == "error"]
+    assert not [o for o in outputs if o.get("name") == "stderr"]
+
+
+def test_sweep_paths_are_found_from_the_project_folder(tmp_path, monkeypatch):
+    from pipeline import explore
+
+    (tmp_path / "outputs" / "s").mkdir(parents=True)
+    monkeypatch.chdir(tmp_path / "outputs")
+    assert explore.sweep_dir("s", tmp_path) == tmp_path / "outputs" / "s"  # as given
+    assert explore.sweep_dir("outputs/s", tmp_path) == tmp_path / "outputs" / "s"  # project
+    with pytest.raises(FileNotFoundError, match="nor in the project"):
+        explore.sweep_dir("outputs/none", tmp_path)
 
 
 @pytest.fixture(scope="module")
