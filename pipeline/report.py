@@ -2,8 +2,10 @@
 
 ``python -m pipeline.report SWEEP_DIR [SWEEP_DIR ...] --out DIR`` reads sweep summaries, the
 time series they point to (checked against their sha256 first) and a characteristics
-directory (``pipeline.characteristics``), and writes ``fig02`` ... ``fig11`` (PNG and SVG),
-``table1.csv|md|tex``, ``skidpan_limits.csv|md`` and ``report.html``. A missing, failed or
+directory (``pipeline.characteristics``), and writes ``fig02`` ... ``fig11`` (PNG; SVG too with
+``--svg``), ``table1.csv|md|tex``, ``skidpan_limits.csv|md``, a section for each sweep over
+other parameters (``swept_<k>``) and ``report.html``, a page that stands alone (its figures
+embedded) and explains itself. A missing, failed or
 corrupt run is a marked gap with a warning, never a silently shorter table. The same inputs
 give byte-identical files (no dates in figure metadata, fixed SVG ids).
 
@@ -15,11 +17,13 @@ so positive means into the turn; a negative differential yaw moment opposes the 
 from __future__ import annotations
 
 import argparse
+import base64
 import html
 import math
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -45,16 +49,23 @@ class Study:
     runs: pd.DataFrame
     characteristics: dict[str, pd.DataFrame] = field(default_factory=dict)
     gaps: list[str] = field(default_factory=list)
+    #: where several runs could fill a Table 1 cell or a figure's line: which one does
+    choices: list[str] = field(default_factory=list)
+    figure_formats: tuple[str, ...] = ("png",)
     _series: dict[str, pd.DataFrame] = field(default_factory=dict)
 
     def run(self, manoeuvre: str, diff: str, speed: float | None = None) -> pd.Series | None:
-        """The first ok run of a kind (and corner speed), or None (recorded as a gap)."""
+        """The first ok run of a kind (and corner speed), or None (recorded as a gap). Where
+        several ok runs qualify (a sweep over another parameter), the first in sweep and job
+        order is used and the choice is recorded in :attr:`choices`."""
         rows = self.runs[(self.runs["manoeuvre"] == manoeuvre) & (self.runs["diff"] == diff)]
         if speed is not None:
             rows = rows[np.isclose(rows["speed_mps"], speed)]
         ok = rows[rows["status"] == "ok"]
         if ok.empty:
             return None
+        if len(ok) > 1:
+            self.choices.append(_choice(ok, manoeuvre, diff, speed))
         return ok.iloc[0]
 
     def series(self, row: pd.Series) -> pd.DataFrame:
@@ -64,6 +75,22 @@ class Study:
             self._series[key] = storage.read_table(Path(key), row["timeseries_sha256"]) \
                 .to_pandas()
         return self._series[key]
+
+
+def _choice(ok: pd.DataFrame, manoeuvre: str, diff: str, speed: float | None) -> str:
+    """The sentence that says which of several qualifying runs the paper's parts use."""
+    from pipeline import explore
+
+    where = f"{diff}, {manoeuvre}" + ("" if speed is None else f" at {speed:g} m/s")
+    differing = [p for p in explore.swept(ok) if p not in explore.KINDS]
+    first = ok.iloc[0]
+    setup = ", ".join(f"{p}={first[p]:g}" if isinstance(first[p], int | float)
+                      else f"{p}={first[p]}" for p in differing)
+    varied = (f"differ in {', '.join(differing)}" if differing
+              else f"have the same setup in {ok['sweep'].nunique()} sweeps")
+    return (f"{where}: {len(ok)} runs {varied}; the paper's table and figures use job "
+            f"{first['job']} of {first['sweep']}" + (f" ({setup})" if setup else "")
+            + ", the first")
 
 
 def load_study(dirs: list[Path]) -> Study:
@@ -132,15 +159,55 @@ def _pyplot():
     return plt
 
 
-def _save(fig, out: Path, name: str) -> list[Path]:
+#: Figure metadata left out so the same results give the same bytes.
+_FIGURE_METADATA = {"png": {"Software": None}, "svg": {"Date": None}}
+
+
+def _save(fig, study: Study, out: Path, name: str) -> list[Path]:
+    """Write ``fig`` as ``name`` in the study's formats (PNG; SVG too with ``--svg``)."""
     paths = []
-    for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None})):
+    for ext in study.figure_formats:
         path = out / f"{name}.{ext}"
-        storage.write_atomic(path, lambda tmp, e=ext, m=meta: fig.savefig(
-            tmp, format=e, dpi=120, metadata=m))
+        storage.write_atomic(path, lambda tmp, e=ext: fig.savefig(
+            tmp, format=e, dpi=120, metadata=_FIGURE_METADATA[e]))
         paths.append(path)
     _pyplot().close(fig)
     return paths
+
+
+def _legend(ax, **kwargs) -> None:
+    """A legend if the axes hold a labelled line (a figure whose runs are missing has none)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kwargs)
+
+
+def figure_html(out: Path, name: str, caption: str) -> str:
+    """A figure of ``out`` embedded in the page (a data URI: the page stands alone)."""
+    path = out / f"{name}.png"
+    if not path.is_file():
+        return ""
+    data = base64.b64encode(path.read_bytes()).decode()
+    return (f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(name)}' "
+            f"width='100%'><figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def table_cells(frame: pd.DataFrame, digits: dict[str, int]) -> list[list[str]]:
+    """Rows of ``frame`` as text: the columns of ``digits`` rounded (:func:`fmt`), '-' for
+    a missing value."""
+    return [[fmt(float(r[c]), digits[c]) if c in digits else ("-" if pd.isna(r[c]) else str(r[c]))
+             for c in frame.columns] for _, r in frame.iterrows()]
+
+
+def write_table_files(frame: pd.DataFrame, out: Path, name: str,
+                      digits: dict[str, int]) -> list[Path]:
+    """``name``.csv (full precision) and ``name``.md (rounded, :func:`table_cells`)."""
+    csv_path, md_path = out / f"{name}.csv", out / f"{name}.md"
+    storage.write_atomic(csv_path, lambda tmp: frame.to_csv(tmp, index=False))
+    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(row) + " |" for row in table_cells(frame, digits)]
+    text = "\n".join(lines) + "\n"
+    storage.write_atomic(md_path, lambda tmp: Path(tmp).write_text(text))
+    return [csv_path, md_path]
 
 
 def _missing(ax, names: list[str], study: Study, what: str) -> None:
@@ -184,14 +251,14 @@ def fig_plate(study: Study, out: Path) -> list[Path]:
         ax_a.set(xlabel=f"input torque T_d / {t_d_max:.0f} N m (drive > 0, coast < 0)",
                  ylabel=f"locking torque T_p / {t_max:.0f} N m",
                  title="(a) plate locking characteristic")
-        ax_a.legend()
+        _legend(ax_a)
         rpm = fr["omega_d_radps"] * RPM_PER_RADPS
         keep = rpm <= 300.0
         ax_b.plot(rpm[keep], fr["mu_p"][keep] / fr["mu_p"].max(), color=DIFF_COLOURS["plate"])
         ax_b.set(xlabel="speed difference omega_d (rpm)",
                  ylabel=f"mu_p / {fr['mu_p'].max():.3f}",
                  title="(b) plate friction coefficient, Eq. 3", ylim=(0, 1.05))
-    return _save(fig, out, "fig02")
+    return _save(fig, study, out, "fig02")
 
 
 def fig_vc(study: Study, out: Path) -> list[Path]:
@@ -212,7 +279,7 @@ def fig_vc(study: Study, out: Path) -> list[Path]:
         ax_b.loglog(v["shear_rate_1ps"], v["viscosity_m2ps"] * 1e6, color=DIFF_COLOURS["vc"])
         ax_b.set(xlabel="shear rate (1/s)", ylabel="kinematic viscosity (mm^2/s)",
                  title="(b) VC fluid at 25 degC (Cross model)")
-    return _save(fig, out, "fig03")
+    return _save(fig, study, out, "fig03")
 
 
 def fig_vcp(study: Study, out: Path) -> list[Path]:
@@ -236,8 +303,8 @@ def fig_vcp(study: Study, out: Path) -> list[Path]:
         ax.set(xlabel="speed difference omega_d (rpm)",
                ylabel=f"locking torque T_vcp / {t_max:.0f} N m",
                title="(b) VCP locking characteristic, Eqs. 5-6")
-        ax.legend()
-    return _save(fig, out, "fig04")
+        _legend(ax)
+    return _save(fig, study, out, "fig04")
 
 
 def _direction(ts: pd.DataFrame) -> float:
@@ -274,9 +341,9 @@ def fig_skidpan(study: Study, out: Path) -> list[Path]:
              title="(b) front wheel speed difference")
     for ax in (ax_a, ax_b):
         ax.set_xlim(left=0.0)
-        ax.legend()
+        _legend(ax)
     _missing(ax_a, missing, study, "Fig. 6")
-    return _save(fig, out, "fig06")
+    return _save(fig, study, out, "fig06")
 
 
 def fig_skidpan_vcp(study: Study, out: Path) -> list[Path]:
@@ -300,8 +367,8 @@ def fig_skidpan_vcp(study: Study, out: Path) -> list[Path]:
                  title="(b) front wheel speeds, VCP")
         for ax in (ax_a, ax_b):
             ax.set_xlim(left=0.0)
-            ax.legend()
-    return _save(fig, out, "fig07")
+            _legend(ax)
+    return _save(fig, study, out, "fig07")
 
 
 def fig_corner(study: Study, out: Path, speed: float, name: str) -> list[Path]:
@@ -329,13 +396,13 @@ def fig_corner(study: Study, out: Path, speed: float, name: str) -> list[Path]:
               ("total yaw moment (kN m)", "(d) total yaw moment"))
     for ax, (ylabel, title) in zip(axes.flat, labels, strict=True):
         ax.set(ylabel=ylabel, title=title)
-        ax.legend(fontsize=7)
+        _legend(ax, fontsize=7)
     for ax in axes[1]:
         ax.set_xlabel("time (s)")
     fig.suptitle(f"Constant velocity corner, 50 m radius, {speed:g} m/s "
                  "(moments > 0 into the turn)")
     _missing(axes[0, 0], missing, study, f"Fig. {name[-2:]}")
-    return _save(fig, out, name)
+    return _save(fig, study, out, name)
 
 
 def fig_saturation(study: Study, out: Path, speed: float, name: str) -> list[Path]:
@@ -365,12 +432,12 @@ def fig_saturation(study: Study, out: Path, speed: float, name: str) -> list[Pat
             ax.axhline(1.0, color="0.3", lw=0.8)
             ax.set(title=f"({'abcd'[2 * r + c]}) {wheel.upper()} tyre, {kind}",
                    ylabel="force / friction limit", ylim=(0, 1.3))
-            ax.legend(fontsize=7, loc="upper left")
+            _legend(ax, fontsize=7, loc="upper left")
     for ax in axes[1]:
         ax.set_xlabel("time (s)")
     fig.suptitle(f"Front tyre force saturation, {speed:g} m/s (FR is the inner tyre)")
     _missing(axes[0, 0], missing, study, f"Fig. {name[-2:]}")
-    return _save(fig, out, name)
+    return _save(fig, study, out, name)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -492,9 +559,14 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
     parts = ["<!doctype html><html><head><meta charset='utf-8'><title>lsd-study report"
              "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
              "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 6px}"
-             ".gap{color:#b00000}</style></head><body><h1>lsd-study report</h1>"]
+             ".gap{color:#b00000}</style></head><body><h1>lsd-study report</h1>",
+             *_about_parts(study)]
     if tables:
-        parts += _paper_parts(tables)
+        parts += _paper_parts(tables, out)
+        parts.append("<h2>Which runs fill Table 1 and the figures</h2>")
+        choices = sorted(set(study.choices))
+        parts.append("<ul>" + "".join(f"<li>{esc(c)}</li>" for c in choices) + "</ul>"
+                     if choices else "<p>Each cell and each line has exactly one run.</p>")
     parts.extend(sections)
     parts.append("<h2>Missing, failed and corrupt runs</h2>")
     gaps = sorted(set(study.gaps))
@@ -521,7 +593,7 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
     return path
 
 
-def _paper_parts(tables: dict[str, pd.DataFrame]) -> list[str]:
+def _paper_parts(tables: dict[str, pd.DataFrame], out: Path) -> list[str]:
     """Table 1, the skid pan limits and the paper's figures, as HTML."""
     parts = ["<h2>Table 1: constant-velocity corner</h2><p>Each cell: ours (paper, "
              "ours - paper).</p>" + _html_table(["", *PAPER_DIFFS], _wide(tables["table1"]))]
@@ -531,9 +603,137 @@ def _paper_parts(tables: dict[str, pd.DataFrame]) -> list[str]:
         [[r.diff, _cell(r.ours, 2), "not stated" if math.isnan(r.paper) else f"{r.paper:.1f}",
           fmt(r.difference, 2, sign=True)]
          for r in sp.itertuples()]))
-    parts += [f"<figure><img src='{name}.png' width='100%'><figcaption>"
-              f"{html.escape(caption)}</figcaption></figure>" for name, caption in CAPTIONS.items()]
+    parts.append(f"<p>{html.escape(NOT_REPRODUCED)}</p>")
+    parts += [figure_html(out, name, caption) for name, caption in CAPTIONS.items()]
     return parts
+
+
+#: What the paper's parts and the standard tests' sections already present against: a sweep
+#: over anything else gets a section of its own (:func:`swept_section`).
+PRESENTED = ("diff", "manoeuvre", "manoeuvre.speed_mps",
+             "manoeuvre.initial_lateral_acceleration_mps2")
+#: The paper's figures that are drawings, not results.
+NOT_REPRODUCED = ("Figs. 2-4 are the differentials' characteristics, Figs. 6-11 the "
+                  "simulated manoeuvres. The paper's Fig. 4(a) (the VCP's layout) and Fig. 5 "
+                  "(the vehicle model's block structure) are diagrams, not results: "
+                  "docs/architecture.md and docs/equations.md in the project describe them.")
+#: What each manoeuvre is (the manoeuvre modules of lsd_core/manoeuvres hold the details).
+MANOEUVRES = {
+    "corner": "the paper's constant-velocity corner: a straight, a 50 m radius bend and a "
+              "straight at a held speed; the manoeuvre time is start to end of the path",
+    "skidpan": "the paper's 30 m skid pan: steady, then a 0.2 g speed-up request until the "
+               "path error limit; the limit is the highest lateral acceleration held",
+    "liftoff": "lift-off in a turn (ISO 9816): steady on a 40 m circle, throttle released",
+    "split_mu": "straight-line acceleration with the left wheels on a low-friction surface",
+    "steady_circle": "steady-state circular driving (ISO 4138): a slow speed ramp on a "
+                     "40 m circle, the understeer gradient from the steer",
+}
+#: What each differential model is (lsd_core/differentials).
+DIFFERENTIALS = {
+    "open": "open: equal torque to both wheels",
+    "locked": "locked (spool): both wheels at one speed",
+    "plate": "plate (Salisbury): locking torque from the input torque through ramp angles "
+             "and a preload (paper Eqs. 1-3)",
+    "vc": "viscous coupling: locking torque from the wheel speed difference (Eq. 4)",
+    "vcp": "viscous combined plate: plate and viscous coupling together (Eqs. 5-6)",
+    "torsen": "torque sensing (Torsen/Quaife type): a torque bias ratio",
+    "active": "actively controlled clutch: a commanded locking torque through an actuator",
+}
+#: Where this car differs from the paper, qualitatively (docs/reproduction.md has the numbers).
+KNOWN_GAPS = (
+    "The open car's peak road wheel angle at 27.5 m/s is smaller than the paper's: the "
+    "racing slick's side force peaks at 4-8 deg of slip angle.",
+    "The skid pan limits miss the paper's by more than 0.1 m/s^2, and the gap between the "
+    "open and the locked car is wider than the paper's (the skid pan table below).",
+    "The plate and VCP differentials lock the front wheels earlier on the skid pan than the "
+    "paper describes, and release before the limit.",
+)
+
+
+def _about_parts(study: Study) -> list[str]:
+    """What the page is: the study and its source, what was read, the car and tyre (from the
+    stored config), the manoeuvres, the differentials, how to read it, the known gaps."""
+    esc = html.escape
+    runs = study.runs
+    sweeps = [f"{esc(sweep)}: {len(group)} runs of {', '.join(sorted(set(group['manoeuvre'])))}"
+              for sweep, group in runs.groupby("sweep")] if "sweep" in runs else []
+    parts = ["<h2>About this report</h2><p>Regenerated from stored results only (every time "
+             "series checked against its sha256; nothing is simulated here) by lsd-study, "
+             "which reproduces the study of the paper <i>The Influence of Torque and Speed "
+             "Sensitive Differential Characteristics in a Front Wheel Drive Vehicle During "
+             "On-Limit Manoeuvres</i>: its Table 1 and Figs. 2-11 where the runs they need "
+             "were given, and every other sweep given, by what it varied.</p>",
+             "<p>Read:</p><ul>" + "".join(f"<li>{s}</li>" for s in sweeps)
+             + ("<li>the differentials' characteristics</li>" if study.characteristics else "")
+             + "</ul>"]
+    parts += _setup_parts(study)
+    kinds = [k for k in MANOEUVRES if k in set(runs.get("manoeuvre", ()))]
+    diffs = [k for k in DIFFERENTIALS if k in set(runs.get("diff", ()))]
+    parts.append("<h3>Manoeuvres</h3><ul>" + "".join(
+        f"<li>{esc(k)}: {esc(MANOEUVRES[k])}</li>" for k in kinds) + "</ul>")
+    parts.append("<h3>Differentials</h3><ul>" + "".join(
+        f"<li>{esc(DIFFERENTIALS[k])}</li>" for k in diffs) + "</ul>")
+    parts.append("<h3>How to read it</h3><p>Numbers are SI (the unit ends each name: _s, "
+                 "_mps2, _m, _rad). Steer and yaw moments are drawn into the turn: positive "
+                 "turns the car in; a negative differential yaw moment opposes the turn "
+                 "(understeer), as in the paper. Table 1's cells read ours (paper, ours - "
+                 "paper). Each figure's caption says what it shows; a missing run is named on "
+                 "the figure and listed at the end.</p>")
+    parts.append("<h3>Known gaps against the paper</h3><ul>" + "".join(
+        f"<li>{esc(g)}</li>" for g in KNOWN_GAPS) + "</ul><p>docs/reproduction.md in the "
+        "project goes through every finding of the paper, with the numbers and the "
+        "evidence.</p>")
+    return parts
+
+
+def _setup_parts(study: Study) -> list[str]:
+    """The vehicle and tyre of the stored runs (their provenance), or that they vary."""
+    configs = []
+    for path in study.runs.get("timeseries_path", pd.Series(dtype=str)):
+        if path:
+            configs.append(storage.read_provenance(Path(path).parent)["config"])
+    if not configs:
+        return []
+    parts = []
+    for group, title in (("vehicle", "The car"), ("tyre", "The tyre")):
+        values = configs[0][group]
+        varies = sorted(k for k in values if any(c[group].get(k) != values[k] for c in configs))
+        rows = [[k, _value_text(v) + (" (varies: see what was swept)" if k in varies else "")]
+                for k, v in values.items()]
+        parts.append(f"<h3>{title} (from the stored configuration)</h3>"
+                     + _html_table(["parameter", "value"], rows))
+    return parts
+
+
+def _value_text(value: Any) -> str:
+    if isinstance(value, dict):
+        return ", ".join(f"{k}={_value_text(v)}" for k, v in value.items())
+    if isinstance(value, list):
+        return ", ".join(_value_text(v) for v in value)
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def swept_section(study: Study, sweep: str, out: Path, name: str) -> tuple[list[Path], str]:
+    """A sweep beyond the paper's: its jobs with what it varied and the headline numbers
+    (table files), and each headline number against each swept parameter (a figure)."""
+    from pipeline import explore
+
+    runs = study.runs[study.runs["sweep"] == sweep]
+    table = explore.summary(runs)
+    digits = {c: 4 for c in explore.headlines(runs)}
+    paths = write_table_files(table, out, name, digits)
+    fig = explore.plot_headlines(runs, _pyplot())
+    if fig is not None:
+        paths += _save(fig, study, out, name)
+    varied = ", ".join(explore.swept(runs)) or "nothing"
+    text = (f"<h2>What was swept: {html.escape(sweep)}</h2><p>{len(runs)} runs varying "
+            f"{html.escape(varied)}; one row per job (its number as in the sweep's folders "
+            f"and summary), the headline numbers that apply (SI units).</p>"
+            + _html_table(list(map(str, table.columns)), table_cells(table, digits))
+            + figure_html(out, name, "Each headline number against each swept parameter, "
+                          "one line per differential; a parameter swept with others has a "
+                          "panel per combination of their values (titled)."))
+    return paths, text
 
 
 def _html_table(header: list[str], rows: list[list[str]]) -> str:
@@ -544,10 +744,12 @@ def _html_table(header: list[str], rows: list[list[str]]) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
-def write_report(dirs: list[Path], out: Path) -> list[Path]:
-    """Every figure, table and the HTML page from the stored results in ``dirs``."""
+def write_report(dirs: list[Path], out: Path, svg: bool = False) -> list[Path]:
+    """Every figure (PNG; SVG too if ``svg``), table and the HTML page (self-contained) from
+    the stored results in ``dirs``."""
     out.mkdir(parents=True, exist_ok=True)
     study = load_study(dirs)
+    study.figure_formats = ("png", "svg") if svg else ("png",)
     written: list[Path] = []
     tables: dict[str, pd.DataFrame] = {}
     if study.characteristics or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any():
@@ -560,11 +762,18 @@ def write_report(dirs: list[Path], out: Path) -> list[Path]:
         tables = write_tables(study, out)
         written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
                                       "skidpan_limits.csv", "skidpan_limits.md")]
-    from pipeline import report_tests  # its sections build on this module's figures
+    from pipeline import explore, report_tests  # their sections build on this module's
 
     sections = report_tests.write_sections(study, out)
     written += [path for section in sections for path in section.paths]
-    written.append(write_html(study, tables, out, tuple(s.html for s in sections)))
+    parts = [s.html for s in sections]
+    by_sweep = study.runs.groupby("sweep", sort=False) if "sweep" in study.runs else ()
+    for k, (sweep, runs) in enumerate(by_sweep):
+        if set(explore.swept(runs)) - set(PRESENTED):
+            paths, text = swept_section(study, str(sweep), out, f"swept_{k}")
+            written += paths
+            parts.append(text)
+    written.append(write_html(study, tables, out, tuple(parts)))
     for gap in sorted(set(study.gaps)):
         warnings.warn(gap, stacklevel=1)
     return written
@@ -575,10 +784,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("dirs", nargs="+", type=Path,
                         help="sweep directories and a characteristics directory")
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--svg", action="store_true", help="each figure as SVG too")
     args = parser.parse_args(argv)
     warnings.simplefilter("always")
     warnings.formatwarning = lambda message, *a, **k: f"warning: {message}\n"
-    for path in write_report(args.dirs, args.out):
+    for path in write_report(args.dirs, args.out, args.svg):
         print(path)
 
 

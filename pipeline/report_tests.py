@@ -17,14 +17,17 @@ import numpy as np
 import pandas as pd
 
 from lsd_core.units import GRAVITY_MPS2, RPM_PER_RADPS
-from pipeline import storage
 from pipeline.report import (
     DIFF_COLOURS,
     Study,
     _direction,
     _html_table,
+    _legend,
     _pyplot,
     _save,
+    figure_html,
+    table_cells,
+    write_table_files,
 )
 
 #: The liftoff level whose time histories the traces figure shows (m/s^2).
@@ -51,29 +54,11 @@ def _diffs(runs: pd.DataFrame) -> list[str]:
                                                         if d not in DIFF_COLOURS]
 
 
-def _write_table(frame: pd.DataFrame, out: Path, name: str, digits: dict[str, int]) -> list[Path]:
-    """``name``.csv (full precision) and ``name``.md (rounded), atomically."""
-    csv_path, md_path = out / f"{name}.csv", out / f"{name}.md"
-    storage.write_atomic(csv_path, lambda tmp: frame.to_csv(tmp, index=False))
-    lines = ["| " + " | ".join(frame.columns) + " |", "|" + "---|" * len(frame.columns)]
-    for _, row in frame.iterrows():
-        cells = [f"{row[c]:.{digits[c]}f}" if c in digits and not pd.isna(row[c])
-                 else ("-" if pd.isna(row[c]) else str(row[c])) for c in frame.columns]
-        lines.append("| " + " | ".join(cells) + " |")
-    text = "\n".join(lines) + "\n"
-    storage.write_atomic(md_path, lambda tmp: Path(tmp).write_text(text))
-    return [csv_path, md_path]
-
-
 def _html(title: str, intro: str, table: pd.DataFrame, digits: dict[str, int],
-          figures: dict[str, str]) -> str:
-    rows = [[f"{r[c]:.{digits[c]}f}" if c in digits and not pd.isna(r[c])
-             else ("-" if pd.isna(r[c]) else str(r[c])) for c in table.columns]
-            for _, r in table.iterrows()]
+          figures: dict[str, str], out: Path) -> str:
     parts = [f"<h2>{html.escape(title)}</h2><p>{html.escape(intro)}</p>",
-             _html_table(list(table.columns), rows)]
-    parts += [f"<figure><img src='{name}.png' width='100%'><figcaption>"
-              f"{html.escape(caption)}</figcaption></figure>" for name, caption in figures.items()]
+             _html_table(list(table.columns), table_cells(table, digits))]
+    parts += [figure_html(out, name, caption) for name, caption in figures.items()]
     return "\n".join(parts)
 
 
@@ -101,9 +86,9 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
              ylabel="path deviation at t0 + 1 s (m, > 0 outwards)",
              title="(b) path deviation")
     for ax in (ax_a, ax_b):
-        ax.legend(fontsize=7)
+        _legend(ax, fontsize=7)
     fig.suptitle("Lift-off in a turn, 40 m circle, ISO 9816 constant-radius method")
-    paths = _save(fig, out, "liftoff_reaction")
+    paths = _save(fig, study, out, "liftoff_reaction")
 
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     level = runs[np.isclose(runs["initial_lateral_acceleration_mps2"], TRACE_LEVEL_MPS2,
@@ -121,15 +106,15 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
              title="(b) steer: driven on the circle, held from t0")
     for ax in (ax_a, ax_b):
         ax.axvline(3.0, color="0.5", lw=0.8)
-        ax.legend(fontsize=7)
+        _legend(ax, fontsize=7)
     fig.suptitle(f"Lift-off at {TRACE_LEVEL_MPS2:g} m/s^2 initial lateral acceleration")
-    paths += _save(fig, out, "liftoff_traces")
+    paths += _save(fig, study, out, "liftoff_traces")
 
     table = runs[["diff", "initial_lateral_acceleration_mps2", "liftoff_yaw_rate_ratio",
                   "liftoff_sideslip_change_rad", "liftoff_path_deviation_m"]]
     digits = {"initial_lateral_acceleration_mps2": 2, "liftoff_yaw_rate_ratio": 3,
               "liftoff_sideslip_change_rad": 4, "liftoff_path_deviation_m": 3}
-    paths += _write_table(table, out, "liftoff", digits)
+    paths += write_table_files(table, out, "liftoff", digits)
     return Section(paths, _html(
         "Lift-off in a turn (ISO 9816)",
         "Steady on a 40 m circle in second gear, the throttle released at t0 with the steering "
@@ -138,7 +123,7 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
         {"liftoff_reaction": "Yaw-rate ratio and path deviation 1 s after the release against "
                              "the initial lateral acceleration.",
          "liftoff_traces": f"Yaw rate and steer through the release at "
-                           f"{TRACE_LEVEL_MPS2:g} m/s^2."}))
+                           f"{TRACE_LEVEL_MPS2:g} m/s^2."}, out))
 
 
 def split_mu_section(study: Study, out: Path) -> Section | None:
@@ -157,18 +142,18 @@ def split_mu_section(study: Study, out: Path) -> Section | None:
     ax_b.set(xlabel="time (s)", ylabel="road wheel angle (deg, > 0 left)",
              title="(b) steering correction (the left wheels on the low side)")
     for ax in (ax_a, ax_b):
-        ax.legend(fontsize=7)
+        _legend(ax, fontsize=7)
     fig.suptitle("Split-friction acceleration over 100 m from 5 m/s")
-    paths = _save(fig, out, "split_mu")
+    paths = _save(fig, study, out, "split_mu")
     table = runs[["diff", "manoeuvre_time_s", "max_steer_correction_rad",
                   "max_yaw_rate_radps"]].sort_values("manoeuvre_time_s")
     digits = {"manoeuvre_time_s": 3, "max_steer_correction_rad": 4, "max_yaw_rate_radps": 4}
-    paths += _write_table(table, out, "split_mu", digits)
+    paths += write_table_files(table, out, "split_mu", digits)
     return Section(paths, _html(
         "Split-friction acceleration",
         "The left wheels on a surface of 0.3 of the tyre's friction, full throttle but for the "
         "slip saturation, the driver holding the lane.", table, digits,
-        {"split_mu": "Speed and steering correction against time."}))
+        {"split_mu": "Speed and steering correction against time."}, out))
 
 
 def steady_circle_section(study: Study, out: Path) -> Section | None:
@@ -195,19 +180,19 @@ def steady_circle_section(study: Study, out: Path) -> Section | None:
     for ax, (ylabel, title) in zip(axes, labels, strict=True):
         ax.set(xlabel="lateral acceleration (m/s^2)", ylabel=ylabel, title=title)
         ax.set_xlim(left=0.0)
-        ax.legend(fontsize=7)
+        _legend(ax, fontsize=7)
     fig.suptitle("Steady-state circular driving, 40 m radius, ISO 4138 constant radius")
-    paths = _save(fig, out, "steady_circle")
+    paths = _save(fig, study, out, "steady_circle")
     table = runs[["diff", "understeer_gradient_degpg", "lateral_acceleration_limit_mps2"]]
     digits = {"understeer_gradient_degpg": 3, "lateral_acceleration_limit_mps2": 2}
-    paths += _write_table(table, out, "steady_circle", digits)
+    paths += write_table_files(table, out, "steady_circle", digits)
     return Section(paths, _html(
         "Steady-state circular driving (ISO 4138)",
         f"Speed raised at 0.1 m/s^2 on a 40 m circle; the understeer gradient is the slope of "
         f"the road wheel angle against lateral acceleration over 1-4 m/s^2 (deg per "
         f"{GRAVITY_MPS2:g} m/s^2).", table, digits,
         {"steady_circle": "Steer, sideslip and front wheel speed difference against lateral "
-                          "acceleration."}))
+                          "acceleration."}, out))
 
 
 SECTIONS: tuple[Callable[[Study, Path], Section | None], ...] = (

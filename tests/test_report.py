@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 import subprocess
 import sys
@@ -46,8 +47,8 @@ def dirs(tmp):
 
 
 def test_report_writes_everything_and_is_byte_identical(study):
-    first = report.write_report(dirs(study), study / "report_a")
-    second = report.write_report(dirs(study), study / "report_b")
+    first = report.write_report(dirs(study), study / "report_a", svg=True)
+    second = report.write_report(dirs(study), study / "report_b", svg=True)
     names = {p.name for p in first}
     for fig in FIGURES:
         assert {f"{fig}.png", f"{fig}.svg"} <= names
@@ -84,7 +85,7 @@ def test_tables_hold_the_stored_numbers_exactly(study):
 def test_every_figure_has_data_for_every_present_differential(study, monkeypatch):
     figures = {}
 
-    def keep(fig, out, name):
+    def keep(fig, study, out, name):
         figures[name] = fig
         return []
     monkeypatch.setattr(report, "_save", keep)
@@ -188,6 +189,41 @@ def test_notebook_runs_on_any_sweep_from_its_folder(study, preload, monkeypatch,
     assert not [o for o in outputs if o.get("name") == "stderr"]
 
 
+def test_report_on_a_users_sweep_explains_itself_and_stands_alone(preload, tmp_path):
+    """A preload sweep: its own section (the preload dependence, every job), which runs fill
+    Table 1 stated, the page self-contained (read from a copy elsewhere), no -0.00, no
+    matplotlib warnings."""
+    out = tmp_path / "report"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        written = {p.name for p in report.write_report([preload], out)}
+    assert not [w for w in caught if "artists" in str(w.message)]
+    assert {"swept_0.png", "swept_0.csv", "swept_0.md"} <= written
+    stored = pq.read_table(preload / "summary.parquet").to_pandas()
+    table = pd.read_csv(out / "swept_0.csv")
+    assert sorted(table["diff.preload_n"]) == [0.0, 2000.0, 4000.0]
+    assert list(table["manoeuvre_time_s"]) == list(stored["manoeuvre_time_s"])
+    moved = tmp_path / "elsewhere" / "copy.html"
+    moved.parent.mkdir()
+    shutil.copyfile(out / "report.html", moved)
+    page = moved.read_text()
+    assert "What was swept" in page and "varying diff.preload_n" in page
+    assert "plate, corner at 15 m/s: 3 runs differ in diff.preload_n" in page
+    assert "The Influence of Torque and Speed Sensitive Differential" in page
+    assert "mass_kg" in page and "TUMFTM_OCD_DevBot_MF52.tir" in page
+    assert "docs/reproduction.md" in page
+    images = re.findall(r"<img src='([^']*)'", page)
+    assert len(images) == 10 and all(src.startswith("data:image/png;base64,") for src in images)
+    assert not re.findall(r"(?:src|href)=['\"](?!data:)", page)  # no file it needs beside it
+    for text in (page, (out / "swept_0.md").read_text(), (out / "table1.md").read_text()):
+        assert not re.search(r"-0\.0+(?![0-9])", text)  # a zero printed as -0.00
+
+
+def test_numbers_never_print_as_negative_zero():
+    assert report.fmt(-0.0001, 3) == "0.000" and report.fmt(-0.0001, 3, sign=True) == "+0.000"
+    assert report.fmt(-0.0006, 3) == "-0.001" and report.fmt(float("nan"), 2) == "-"
+
+
 def test_sweep_paths_are_found_from_the_project_folder(tmp_path, monkeypatch):
     from pipeline import explore
 
@@ -219,7 +255,7 @@ def test_report_sections_of_the_standard_tests(standard_tests):
     sweeps = [standard_tests / n for n in ("split_mu", "liftoff", "steady_circle")]
     written = {p.name for p in report.write_report(sweeps, standard_tests / "report")}
     for name in ("liftoff_reaction", "liftoff_traces", "split_mu", "steady_circle"):
-        assert {f"{name}.png", f"{name}.svg"} <= written
+        assert f"{name}.png" in written
     out = standard_tests / "report"
     for test, column in (("split_mu", "manoeuvre_time_s"),
                          ("liftoff", "liftoff_yaw_rate_ratio"),
@@ -229,4 +265,4 @@ def test_report_sections_of_the_standard_tests(standard_tests):
         assert sorted(table[column]) == sorted(stored[column]), test
     page = (out / "report.html").read_text()
     assert "Lift-off in a turn (ISO 9816)" in page and "Split-friction acceleration" in page
-    assert "<img src='steady_circle.png'" in page
+    assert "<img src='data:image/png;base64," in page and "alt='steady_circle'" in page
