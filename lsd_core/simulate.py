@@ -139,10 +139,13 @@ RUNNING, FINISHED, LIMIT_PATH, LIMIT_SPEED, FAIL_PATH, FAIL_SPIN, FAIL_NAN, FAIL
 OK_ENDS = (FINISHED, LIMIT_PATH, LIMIT_SPEED, END_TIME)
 REASONS = {
     FINISHED: "", LIMIT_PATH: "", LIMIT_SPEED: "", END_TIME: "",
-    FAIL_PATH: "path error exceeded", FAIL_SPIN: "spin (sideslip above 30 degrees)",
+    FAIL_PATH: "path error exceeded", FAIL_SPIN: "spin (sideslip above 30 degrees, "
+    "lsd_core.simulate.SPIN_SIDESLIP_RAD)",
     FAIL_NAN: "non-finite state", FAIL_TIME: "time limit reached",
     FAIL_PATH_END: "reached the end of the path",
 }
+#: The manoeuvre key (and unit) whose limit an end reason is, where the manoeuvre has it.
+LIMIT_KEYS = {FAIL_PATH: ("max_path_error_m", "m"), FAIL_TIME: ("time_limit_s", "s")}
 # events
 EV_LOCK, EV_UNLOCK, EV_GEAR = 1, 2, 3
 EVENT_NAMES = {EV_LOCK: "lock", EV_UNLOCK: "unlock", EV_GEAR: "gear"}
@@ -566,6 +569,16 @@ def _start(car: VehicleConstants, tyre: MagicFormula, diff: DiffModel, driver: D
     return Start(state, gear, integral, error_integral)
 
 
+def end_reason(end: int, manoeuvre: Manoeuvre) -> str:
+    """Why a run failed, with the limit it passed and the key that sets it (e.g. ``path error
+    exceeded manoeuvre.max_path_error_m=5 m``); empty for a run that ended well."""
+    reason = REASONS[end]
+    key, unit = LIMIT_KEYS.get(end, ("", ""))
+    if key and hasattr(manoeuvre, key):
+        reason += f" manoeuvre.{key}={getattr(manoeuvre, key):g} {unit}"
+    return reason
+
+
 def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
              driver: DriverParams, manoeuvre: Manoeuvre,
              solver: SolverParams) -> SimulationResult:
@@ -598,7 +611,7 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
         "max_path_error_m": max_error, "end_time_s": steps * solver.dt_s}
     if ok:
         numbers.update(manoeuvre.measures(channels))
-    summary = Summary(status="ok" if ok else "failed", error=REASONS[end],
+    summary = Summary(status="ok" if ok else "failed", error=end_reason(end, manoeuvre),
                       sim_wall_time_s=wall, **numbers)
     return SimulationResult(
         channels=channels,

@@ -150,7 +150,8 @@ def test_soak_200_runs_with_impossible_inputs(tmp_path):
     good = [r for r in rows if r["speed_mps"] not in (45.0, 150.0)]
     assert len(bad) == 20 and len(good) == 180
     assert all(r["status"] == "ok" for r in good)
-    assert {r["error"] for r in bad if r["speed_mps"] == 45.0} == {"path error exceeded"}
+    assert {r["error"].split(" manoeuvre.")[0] for r in bad if r["speed_mps"] == 45.0} == {
+        "path error exceeded"}
     assert {r["error"] for r in bad if r["speed_mps"] == 150.0} == {
         "manoeuvre.speed_mps=150.0: must be between 0 and 100 m/s (excluding 0, including 100)"}
     assert f"{len(bad)} job(s) failed" in done.stderr

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -55,7 +56,12 @@ def test_two_by_two_sweep_rows_columns_dtypes(sweep):
         meta = ts.schema.metadata
         assert meta[b"run_id"].decode() == r["run_id"]
         assert b'"speed_mps": "m/s"' in meta[b"units"]
-    assert "job 4 of 4" in done.stderr + done.stdout
+    # one numbering: log lines, folders and the summary's job column count from 0
+    logged = re.findall(r"\] - job (\d+) \(jobs 0-3\) run_id=(\w+)", done.stderr + done.stdout)
+    assert sorted(logged) == sorted((str(r["job"]), r["run_id"]) for r in rows)
+    for r in rows:
+        assert (sweep_dir / str(r["job"]) / "run.log").read_text().count(
+            f"job {r['job']} (jobs 0-3) run_id={r['run_id']}") == 1
 
 
 def test_job_dirs_hold_results_and_provenance(sweep):
@@ -161,8 +167,10 @@ def test_failing_job_gives_failed_row_and_exit_status(tmp_path):
     assert done.returncode == 1
     rows = summary(tmp_path / "sweep")
     assert [r["status"] for r in rows] == ["ok", "failed"]
-    assert rows[1]["error"] == "path error exceeded" and math.isnan(rows[1]["manoeuvre_time_s"])
-    assert "1 job(s) failed" in done.stderr and "path error exceeded" in done.stderr
+    assert rows[1]["error"] == "path error exceeded manoeuvre.max_path_error_m=5 m"
+    assert math.isnan(rows[1]["manoeuvre_time_s"])
+    assert "1 job(s) failed" in done.stderr
+    assert "job 1 (run_id=" in done.stderr and "path error exceeded manoeuvre." in done.stderr
     # the preload override is not a plate diff parameter of 'open': a failed row, not a crash
     bad = run(["-m", "diff=open,plate", "diff.preload_n=-5", *GRIP,
                f"hydra.sweep.dir={tmp_path / 'bad'}"], tmp_path, check=False)

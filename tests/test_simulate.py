@@ -125,14 +125,16 @@ def test_left_and_right_corners_mirror():
 
 def test_impossible_speed_is_a_failed_result_not_a_crash():
     run = corner("open", 40.0)
-    assert run.summary.status == "failed" and run.summary.error == "path error exceeded"
+    assert run.summary.status == "failed" and run.summary.error == (
+        "path error exceeded manoeuvre.max_path_error_m=5 m")
     assert math.isnan(run.summary.manoeuvre_time_s)
     assert run.summary.end_time_s < 10.0
 
 
 def test_time_limit_ends_the_run():
     run = corner("open", 15.0, "manoeuvre.time_limit_s=2.0")
-    assert run.summary.status == "failed" and run.summary.error == "time limit reached"
+    assert run.summary.status == "failed"
+    assert run.summary.error == "time limit reached manoeuvre.time_limit_s=2 s"
     assert run.summary.end_time_s == pytest.approx(2.0)
 
 

@@ -165,7 +165,7 @@ def test_coast_down_matches_drag_and_rolling_resistance():
                         "manoeuvre.entry_length_m=2000", "manoeuvre.time_limit_s=10")
     car = declutched.vehicle
     run = declutched.simulate()
-    assert run.summary.error == "time limit reached"
+    assert run.summary.error == "time limit reached manoeuvre.time_limit_s=10 s"
     ch = run.channels
     radius = TYRE.unloaded_radius_m
     m_eff = car.mass_kg + 4.0 * car.wheel_inertia_kgm2 / radius**2
