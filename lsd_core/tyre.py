@@ -68,6 +68,8 @@ _SCALING_KEYS = _names(
     "LKYC LKZC LMUV LGAX LGAY LGAZ LSGKP")
 #: Scaling factors that may be 0: it switches their term off.
 _MAY_BE_ZERO = ("LMUV", "LHX", "LHY", "LVX", "LVY")
+#: The transient coefficients a configuration may give a file without them (MF 5.2 [P06]).
+TRANSIENT_KEYS = ("PTX1", "PTX2", "PTX3")
 #: Coefficients 0 when absent: QBZ6 (MF 6.1 added it; older writers omit it) and the MF 5.2
 #: longitudinal relaxation length PTX1-3 (MF 6.1 files may leave it to the carcass stiffness).
 _OPTIONAL_ZERO_KEYS = _names("QBZ6 PTX1 PTX2 PTX3")
@@ -679,6 +681,21 @@ class MagicFormula:
             # ply-steer and conicity offsets)
             checked[name] = check_number(f"tyre.scaling.{name}", value, 0.0, 10.0,
                                          low_open=name not in _MAY_BE_ZERO)
+        return MagicFormula(self.coefficients._replace(**checked), self.source)
+
+    def with_transient(self, **coefficients: float) -> MagicFormula:
+        """A copy with the longitudinal transient coefficients PTX1-PTX3 (MF 5.2, the
+        relaxation length of :func:`longitudinal_relaxation_length_m`) set, for a file that
+        does not give them (PTX1 = 0); keys outside :data:`TRANSIENT_KEYS` are refused."""
+        checked = {}
+        for name, value in coefficients.items():
+            if name not in TRANSIENT_KEYS:
+                raise ParameterError(f"tyre.transient.{name}", value,
+                                     "unknown transient coefficient; known are "
+                                     + ", ".join(TRANSIENT_KEYS))
+            checked[name] = check_number(f"tyre.transient.{name}", value,
+                                         0.0 if name == "PTX1" else -10.0, 10.0,
+                                         low_open=name == "PTX1")
         return MagicFormula(self.coefficients._replace(**checked), self.source)
 
     @property

@@ -16,7 +16,7 @@ from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf
 
-from lsd_core import Differential, MagicFormula, ParameterError
+from lsd_core import Differential, MagicFormula, ParameterError, TirFileError
 from lsd_core.differentials import DIFFERENTIALS
 from lsd_core.driver import DriverParams
 from lsd_core.manoeuvre import Manoeuvre
@@ -53,20 +53,34 @@ def plain(node: DictConfig | dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in dict(node).items() if v is not None}
 
 
+#: The project's folder: a relative ``tyre.tir_file`` may also be given from here.
+PROJECT_DIR = CONF_DIR.parent
+
+
 def tir_path(tyre_cfg: dict[str, Any]) -> Path:
-    """The .tir file of a ``tyre`` node; a relative path is relative to conf/tyre."""
-    path = Path(tyre_cfg["tir_file"])
-    return path if path.is_absolute() else CONF_DIR / "tyre" / path
+    """The .tir file of a ``tyre`` node: an absolute path, or one relative to conf/tyre/ (as
+    the options in conf/tyre/ give it) or to the project's folder (conf/tyre/tir/...). A
+    file in neither place is a TirFileError naming the key and both places."""
+    given = Path(tyre_cfg["tir_file"]).expanduser()
+    places = [given] if given.is_absolute() else [CONF_DIR / "tyre" / given,
+                                                 PROJECT_DIR / given]
+    for path in places:
+        if path.is_file():
+            return path
+    raise TirFileError(f"tyre.tir_file={tyre_cfg['tir_file']}: no such file (looked for "
+                       + " and ".join(str(p) for p in places) + ")")
 
 
 def tyre_from_config(tyre_cfg: DictConfig | dict[str, Any]) -> MagicFormula:
-    """A :class:`MagicFormula` from a ``tyre`` node."""
+    """A :class:`MagicFormula` from a ``tyre`` node: its file, scaling factors and any
+    transient coefficients the file lacks."""
     cfg = plain(tyre_cfg)
     path = tir_path(cfg)
-    stat = path.stat() if path.is_file() else None
-    tyre = _read_tir(str(path), stat and (stat.st_mtime_ns, stat.st_size))
-    scaling = cfg.get("scaling", {})
-    return tyre.scaled(**scaling) if scaling else tyre
+    stat = path.stat()
+    tyre = _read_tir(str(path), (stat.st_mtime_ns, stat.st_size))
+    if cfg.get("scaling"):
+        tyre = tyre.scaled(**cfg["scaling"])
+    return tyre.with_transient(**cfg["transient"]) if cfg.get("transient") else tyre
 
 
 @lru_cache(maxsize=16)

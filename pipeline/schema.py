@@ -32,6 +32,7 @@ from lsd_core.vehicle import VehicleParams
 class TyreSchema:
     tir_file: str = MISSING  # type: ignore[assignment]
     scaling: dict[str, float] = field(default_factory=dict)
+    transient: dict[str, float] = field(default_factory=dict)
 
 
 def _schema(name: str, sources: tuple[type, ...], optional: bool,

@@ -11,10 +11,16 @@ import pytest
 from helpers import DEVBOT
 from hydra.errors import ConfigCompositionException
 
-from lsd_core import MagicFormula, ParameterError
+from lsd_core import MagicFormula, ParameterError, TirFileError
 from lsd_core.differentials import KINDS
 from pipeline import storage
-from pipeline.build import CONF_DIR, build_inputs, differential_from_config, tyre_from_config
+from pipeline.build import (
+    CONF_DIR,
+    build_inputs,
+    compose_inputs,
+    differential_from_config,
+    tyre_from_config,
+)
 from pipeline.characteristics import configured_differentials, write_characteristics
 
 
@@ -39,7 +45,32 @@ def test_vcp_is_the_plate_and_vc_options_together(compose_cfg):
 def test_every_tyre_option_builds(compose_cfg, option):
     tyre = tyre_from_config(compose_cfg(f"tyre={option}").tyre)
     mu_x, mu_y = tyre.peak_friction(tyre.coefficients.FNOMIN)
-    assert 1.0 < mu_x < 2.5 and 1.0 < mu_y < 2.5
+    assert 0.8 < mu_x < 2.5 and 0.8 < mu_y < 2.5  # a road tyre to a racing slick
+
+
+def test_passenger_tyre_is_the_files_own_and_holds_only_the_slow_corner(compose_cfg):
+    """tyre=passenger: Pacejka's road tyre unscaled (not the slick's scaling), with the
+    relaxation coefficients its file lacks; the car holds 15 m/s, and at 27.5 m/s it runs
+    wide: a failed run naming the limit, not a crash."""
+    cfg = compose_cfg("tyre=passenger")
+    tyre = tyre_from_config(cfg.tyre)
+    own = MagicFormula.from_tir(CONF_DIR / "tyre" / cfg.tyre.tir_file).coefficients
+    assert tyre.coefficients._replace(PTX1=0.0, PTX2=0.0, PTX3=0.0) == own
+    assert tyre.coefficients.PTX1 == cfg.tyre.transient.PTX1 > 0.0
+    assert compose_inputs("tyre=passenger", "manoeuvre.speed_mps=15").simulate() \
+        .summary.status == "ok"
+    fast = compose_inputs("tyre=passenger", "manoeuvre.speed_mps=27.5").simulate().summary
+    assert fast.status == "failed" and "manoeuvre.max_path_error_m=" in fast.error
+
+
+def test_tir_file_from_conf_tyre_or_the_project_folder(compose_cfg):
+    from_project = compose_cfg("tyre.tir_file=conf/tyre/tir/TUMFTM_OCD_DevBot_MF52.tir")
+    assert tyre_from_config(from_project.tyre) == tyre_from_config(compose_cfg().tyre)
+    with pytest.raises(TirFileError, match=r"^tyre.tir_file=tir/none.tir: no such file "
+                       r"\(looked for \S+/conf/tyre/tir/none.tir and \S+/tir/none.tir\)$"):
+        tyre_from_config(compose_cfg("tyre.tir_file=tir/none.tir").tyre)
+    with pytest.raises(ParameterError, match=r"tyre\.transient\.PTX9"):
+        MagicFormula.from_tir(DEVBOT).with_transient(PTX9=1.0)
 
 
 def test_slick_keeps_devbot_shape_with_slick_friction(compose_cfg):
