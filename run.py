@@ -6,12 +6,15 @@
 
 from __future__ import annotations
 
+import sys
+
 import hydra
 from omegaconf import DictConfig
 
-from pipeline import jobs, plugins, schema
+from pipeline import cli, jobs, plugins, schema
 
 schema.register()
+cli.register()  # the help template's listing of conf/
 plugins.use()  # the project's sweeper (and launcher) for Hydra's plugin scan
 
 
@@ -21,4 +24,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
+    cli.refuse_unrunnable(sys.argv[1:])
     main()  # a multirun with failed jobs exits 1 from its summary callback

@@ -34,7 +34,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from lsd_core import ParameterError, TirFileError
 from lsd_core.simulate import Summary
-from pipeline import aggregate, storage
+from pipeline import aggregate, cli, storage
 from pipeline.build import PHYSICS_GROUPS, build_inputs
 from pipeline.identity import code_digest, physics_config, run_id
 from pipeline.storage import SUMMARY
@@ -206,6 +206,7 @@ class SweepSummary(Callback):
     if any job failed, lists them on stderr and ends the process with exit status 1."""
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        cli.refuse_missing_scheduler(config)
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         sweep_dir.mkdir(parents=True, exist_ok=True)
         storage.write_atomic(sweep_dir / JOBS_TOTAL,

@@ -1,0 +1,79 @@
+"""The command line's own parts: the application help, and refusing what cannot run.
+
+``python run.py --help`` is Hydra's help with ``conf/hydra/help/lsd_study.yaml`` as its
+template; the groups a user chooses from and the presets are listed from ``conf/`` itself
+(the ``lsd_groups`` and ``lsd_presets`` resolvers), not Hydra's listing, which also shows the
+internal ``schema/*`` groups.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import sys
+import textwrap
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+#: conf/ folders that are not groups a user picks an option from.
+INTERNAL = ("schema", "hydra", "experiment")
+#: The launchers that submit to Slurm (their group option names).
+SLURM_LAUNCHERS = ("slurm", "slurm_chunked")
+
+
+def groups_text() -> str:
+    """``group: option, option (default: option)`` for each group of conf/."""
+    defaults = {k: v for entry in OmegaConf.load(CONF_DIR / "config.yaml").defaults
+                if isinstance(entry, DictConfig) for k, v in entry.items()}
+    lines = []
+    for folder in sorted(p for p in CONF_DIR.iterdir() if p.is_dir() and p.name not in INTERNAL):
+        options = ", ".join(sorted(p.stem for p in folder.glob("*.yaml")))
+        lines.append(f"  {folder.name}: {options} (default: {defaults.get(folder.name, '-')})")
+    return "\n".join(lines)
+
+
+def presets_text() -> str:
+    """``+experiment=NAME: its first comment line`` for each preset of conf/experiment/."""
+    lines = []
+    for path in sorted((CONF_DIR / "experiment").glob("*.yaml")):
+        comments = []
+        for line in path.read_text().splitlines():
+            if not line.startswith("#"):
+                break
+            if not line.startswith("# @package"):
+                comments.append(line.lstrip("#").strip())
+        first = re.split(r"\.\s+(?=[A-Z])", " ".join(comments).split("python run.py")[0])[0]
+        lines.append(textwrap.fill(f"+experiment={path.stem}: {first.rstrip('. ')}", 96,
+                                   initial_indent="  ", subsequent_indent="      "))
+    return "\n".join(lines)
+
+
+def register() -> None:
+    """The help template's resolvers (run.py calls this before Hydra composes)."""
+    for name, text in (("lsd_groups", groups_text), ("lsd_presets", presets_text)):
+        if not OmegaConf.has_resolver(name):
+            OmegaConf.register_new_resolver(name, text)
+
+
+def refuse_unrunnable(argv: list[str]) -> None:
+    """One line and exit status 2 for a command line Hydra would answer with a traceback:
+    ``--cfg`` (show one job's config) together with ``-m``."""
+    multirun = any(a in ("-m", "--multirun") for a in argv)
+    if multirun and any(a in ("-c", "--cfg") or a.startswith("--cfg=") for a in argv):
+        print("error: --cfg shows one job's config and cannot be combined with -m; drop -m "
+              "and give one job's values (python run.py diff=vcp --cfg job)", file=sys.stderr)
+        sys.exit(2)
+
+
+def refuse_missing_scheduler(config: DictConfig) -> None:
+    """One line and exit status 1 before any job if the chosen launcher needs Slurm and this
+    machine has none (no ``sbatch`` on the PATH)."""
+    choice = config.hydra.runtime.choices.get("hydra/launcher")
+    executor = config.hydra.launcher.get("executor", "slurm")
+    if choice in SLURM_LAUNCHERS and executor == "slurm" and shutil.which("sbatch") is None:
+        print(f"error: hydra/launcher={choice} submits to Slurm, and this machine has none (no "
+              "sbatch on the PATH): run on the cluster's login node, or drop the option to "
+              "run here", file=sys.stderr)
+        sys.exit(1)

@@ -1,0 +1,44 @@
+"""The command line: the application help, and one line for what cannot run here."""
+
+from __future__ import annotations
+
+import shutil
+
+import pytest
+from helpers import ROOT, run
+
+from pipeline import cli
+
+
+def test_help_lists_the_groups_to_choose_from_presets_and_examples(tmp_path):
+    done = run(["--help"], tmp_path)
+    text = done.stdout
+    for folder in (ROOT / "conf").iterdir():
+        if folder.is_dir() and folder.name not in cli.INTERNAL:
+            options = sorted(p.stem for p in folder.glob("*.yaml"))
+            assert f"  {folder.name}: {', '.join(options)} (default: " in text
+    assert "diff: active, locked, open, plate, torsen, vc, vcp (default: plate)" in text
+    assert "schema" not in text  # the internal schema groups are not offered
+    for preset in (ROOT / "conf" / "experiment").glob("*.yaml"):
+        assert f"+experiment={preset.stem}: " in text
+    assert text.count("python run.py") >= 5 and "== Examples ==" in text
+
+
+def test_cfg_with_multirun_is_one_line(tmp_path):
+    done = run(["-m", "diff=open,vcp", "--cfg", "job"], tmp_path, check=False)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        "error: --cfg shows one job's config and cannot be combined with -m; drop -m and "
+        "give one job's values (python run.py diff=vcp --cfg job)"]
+
+
+@pytest.mark.skipif(shutil.which("sbatch") is not None, reason="this machine has Slurm")
+@pytest.mark.parametrize("launcher", cli.SLURM_LAUNCHERS)
+def test_a_slurm_launcher_without_slurm_is_one_line_before_any_job(tmp_path, launcher):
+    done = run(["-m", f"hydra/launcher={launcher}", "diff=open",
+                f"hydra.sweep.dir={tmp_path / 's'}"], tmp_path, check=False)
+    assert done.returncode == 1 and "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        f"error: hydra/launcher={launcher} submits to Slurm, and this machine has none (no "
+        "sbatch on the PATH): run on the cluster's login node, or drop the option to run here"]
+    assert not (tmp_path / "s" / "0").exists()
