@@ -669,33 +669,34 @@ class MagicFormula:
         return tyre.scaled(**scaling) if scaling else tyre
 
     def scaled(self, **scaling: float) -> MagicFormula:
-        """A copy with the given scaling factors (``LMUX``, ``LMUY``, ...) replaced."""
-        checked = {}
-        for name, value in scaling.items():
-            if name not in _SCALING_KEYS:
-                raise ParameterError(f"tyre.scaling.{name}", value,
-                                     "unknown scaling factor; known are "
-                                     + ", ".join(_SCALING_KEYS))
-            # 0 < lambda <= 10; 0 is allowed where it switches a term off: LMUV (the
-            # speed-dependent friction decay) and the shifts LHX, LHY, LVX, LVY (the fitted
-            # ply-steer and conicity offsets)
-            checked[name] = check_number(f"tyre.scaling.{name}", value, 0.0, 10.0,
-                                         low_open=name not in _MAY_BE_ZERO)
-        return MagicFormula(self.coefficients._replace(**checked), self.source)
+        """A copy with the given scaling factors (``LMUX``, ``LMUY``, ...) replaced: each in
+        (0, 10], or [0, 10] where 0 switches a term off: LMUV (the speed-dependent friction
+        decay) and the shifts LHX, LHY, LVX, LVY (the fitted ply-steer and conicity
+        offsets)."""
+        return self._replaced("scaling", "scaling factor", _SCALING_KEYS, scaling,
+                              lambda name: (0.0, 10.0, name not in _MAY_BE_ZERO))
 
     def with_transient(self, **coefficients: float) -> MagicFormula:
         """A copy with the longitudinal transient coefficients PTX1-PTX3 (MF 5.2, the
-        relaxation length of :func:`longitudinal_relaxation_length_m`) set, for a file that
-        does not give them (PTX1 = 0); keys outside :data:`TRANSIENT_KEYS` are refused."""
+        relaxation length of :func:`longitudinal_relaxation_length_m`) replaced, for a file
+        that does not give them (PTX1 = 0): PTX1 in (0, 10], PTX2 and PTX3 in [-10, 10]."""
+        return self._replaced("transient", "transient coefficient", TRANSIENT_KEYS,
+                              coefficients, lambda name: (0.0, 10.0, True) if name == "PTX1"
+                              else (-10.0, 10.0, False))
+
+    def _replaced(self, group: str, what: str, known: tuple[str, ...],
+                  values: dict[str, float], bounds) -> MagicFormula:
+        """A copy with ``values`` of the coefficients ``known`` replaced, each checked within
+        ``bounds(name)`` = (low, high, low_open); a key of ``tyre.<group>`` outside ``known``
+        is a ParameterError."""
         checked = {}
-        for name, value in coefficients.items():
-            if name not in TRANSIENT_KEYS:
-                raise ParameterError(f"tyre.transient.{name}", value,
-                                     "unknown transient coefficient; known are "
-                                     + ", ".join(TRANSIENT_KEYS))
-            checked[name] = check_number(f"tyre.transient.{name}", value,
-                                         0.0 if name == "PTX1" else -10.0, 10.0,
-                                         low_open=name == "PTX1")
+        for name, value in values.items():
+            if name not in known:
+                raise ParameterError(f"tyre.{group}.{name}", value,
+                                     f"unknown {what}; known are " + ", ".join(known))
+            low, high, low_open = bounds(name)
+            checked[name] = check_number(f"tyre.{group}.{name}", value, low, high,
+                                         low_open=low_open)
         return MagicFormula(self.coefficients._replace(**checked), self.source)
 
     @property

@@ -140,7 +140,8 @@ def test_time_limit_ends_the_run():
 
 @pytest.mark.parametrize(("overrides", "reason"), [
     (("vehicle.weight_distribution_front=0.25", "manoeuvre.speed_mps=32",
-      "manoeuvre.max_path_error_m=50"), "spin (sideslip above 30 degrees)"),
+      "manoeuvre.max_path_error_m=50"),
+     "spin (sideslip above 30 degrees, lsd_core.simulate.SPIN_SIDESLIP_RAD)"),
     # a 1 ms steering lag at a 10 ms step: far outside RK4's stability limit
     (("driver.steer_time_constant_s=0.001", "solver.dt_s=0.01",
       "solver.log_interval_s=0.01", "manoeuvre.max_path_error_m=100"), "non-finite state"),
