@@ -41,6 +41,7 @@ CHANNELS: tuple[Channel, ...] = (
     Channel("diff_bias_torque_nm", "N m"), Channel("diff_locked", "", "bool"),
     Channel("diff_yaw_moment_nm", "N m"), Channel("total_yaw_moment_nm", "N m"),
     *_per_wheel("fx_peak_{}_n", "N"), *_per_wheel("fy_peak_{}_n", "N"),
+    *_per_wheel("tyre_work_{}_j", "J"),
 )
 NAMES = tuple(c.name for c in CHANNELS)
 N_CHANNELS = len(CHANNELS)
@@ -56,6 +57,7 @@ _INDEX = {name: k for k, name in enumerate(NAMES)}
     "sideslip_rad", "roll_rad", "road_wheel_angle_rad", "throttle", "throttle_cut", "gear",
     "engine_speed_radps", "path_error_m", "diff_input_torque_nm", "diff_locking_torque_nm",
     "diff_bias_torque_nm", "diff_locked", "diff_yaw_moment_nm", "total_yaw_moment_nm"))
-(C_WHEEL_SPEED, C_KAPPA, C_ALPHA, C_FX, C_FY, C_FZ, C_FX_PEAK, C_FY_PEAK) = (_INDEX[n] for n in (
+(C_WHEEL_SPEED, C_KAPPA, C_ALPHA, C_FX, C_FY, C_FZ, C_FX_PEAK, C_FY_PEAK,
+ C_TYRE_WORK) = (_INDEX[n] for n in (
     "wheel_speed_fl_radps", "slip_ratio_fl", "slip_angle_fl_rad", "fx_fl_n", "fy_fl_n",
-    "fz_fl_n", "fx_peak_fl_n", "fy_peak_fl_n"))
+    "fz_fl_n", "fx_peak_fl_n", "fy_peak_fl_n", "tyre_work_fl_j"))

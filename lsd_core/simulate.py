@@ -62,12 +62,14 @@ from lsd_core.channels import (
     C_THROTTLE_CUT,
     C_TIME,
     C_TLOCK,
+    C_TYRE_WORK,
     C_WHEEL_SPEED,
     C_X,
     C_Y,
     C_YAW_RATE,
     CHANNELS,
     N_CHANNELS,
+    WHEELS,
 )
 from lsd_core.compiled import jit, jit_inline
 from lsd_core.differential import (
@@ -119,6 +121,7 @@ from lsd_core.vehicle import (
     PHI,
     PSI,
     STEER,
+    TW_FL,
     VX,
     VY,
     W_FL,
@@ -201,6 +204,13 @@ class Summary:
     max_steer_correction_rad: float = _unit("rad", default=math.nan)
     max_yaw_rate_radps: float = _unit("rad/s", default=math.nan)
     understeer_gradient_degpg: float = _unit("deg/g", default=math.nan)
+    # each tyre's frictional work over the run, and the four together: the tyre-wear proxy
+    # (lsd_core.tyre.friction_power_w); set for every run
+    tyre_work_fl_j: float = _unit("J", default=math.nan)
+    tyre_work_fr_j: float = _unit("J", default=math.nan)
+    tyre_work_rl_j: float = _unit("J", default=math.nan)
+    tyre_work_rr_j: float = _unit("J", default=math.nan)
+    tyre_work_total_j: float = _unit("J", default=math.nan)
     sim_wall_time_s: float = _unit("s", measured=True, default=math.nan)
 
 
@@ -311,6 +321,7 @@ def _log_row(row, car: VehicleConstants, tyre, diff: DiffModel, state, aux,
         road = car.road_friction_scale[i]
         row[C_FX_PEAK + i] = road * mu_x * max(aux[A_FZ + i], 0.0)
         row[C_FY_PEAK + i] = road * mu_y * max(aux[A_FZ + i], 0.0)
+        row[C_TYRE_WORK + i] = state[TW_FL + i]
     row[C_TD] = aux[A_TD]
     row[C_TLOCK] = abs(aux[A_TBIAS]) if diff.spool else aux[A_TLOCK]
     row[C_TBIAS] = aux[A_TBIAS]
@@ -608,7 +619,11 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
         # a limit is what a test that runs to one reports (the skid pan, the steady circle)
         "lateral_acceleration_limit_mps2": (limit_ay if math.isfinite(man.end_path_error_m)
                                             else math.nan),
-        "max_path_error_m": max_error, "end_time_s": steps * solver.dt_s}
+        "max_path_error_m": max_error, "end_time_s": steps * solver.dt_s,
+        # the end state (the loop changes the start's state in place)
+        **{f"tyre_work_{wheel}_j": float(start.state[TW_FL + i])
+           for i, wheel in enumerate(WHEELS)},
+        "tyre_work_total_j": float(start.state[TW_FL:TW_FL + 4].sum())}
     if ok:
         numbers.update(manoeuvre.measures(channels))
     summary = Summary(status="ok" if ok else "failed", error=end_reason(end, manoeuvre),

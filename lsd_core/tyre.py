@@ -593,6 +593,17 @@ def relaxed_slip_rate(vcx_mps: float, omega_radps: float, radius_m: float, vx_lo
 
 
 @jit
+def friction_power_w(fx_n: float, fy_n: float, vsx_mps: float, vsy_mps: float) -> float:
+    """Friction power of a tyre's contact (W): |Fx Vsx| + |Fy Vsy|, each force times the slip
+    velocity along it (ISO-W, [P06 Sec. 2.2]: Vsx = Vcx - omega R, Vsy = Vcy). Its integral
+    over a run, the frictional work, is the tyre-wear proxy: the wear of a slipping tyre is
+    proportional to the frictional energy it dissipates (Schallamach and Turner, "The wear of
+    slipping wheels", Wear 3, 1960). Zero for a free-rolling tyre (no slip velocity); a locked
+    wheel sliding at V with Fx = mu Fz dissipates mu Fz V."""
+    return abs(fx_n * vsx_mps) + abs(fy_n * vsy_mps)
+
+
+@jit
 def slip_quantities(vcx_mps: float, vcy_mps: float, omega_radps: float, radius_m: float,
                     vx_low_mps: float) -> tuple[float, float]:
     """Longitudinal slip ratio and slip angle (rad) of a wheel from its centre velocity.

@@ -46,6 +46,7 @@ from lsd_core.differential import LEFT_FASTER, RIGHT_FASTER, STUCK, DiffModel, a
 from lsd_core.params import ParameterError, check_fields
 from lsd_core.tyre import (
     MagicFormula,
+    friction_power_w,
     longitudinal_relaxation_length_m,
     mf_forces_scalar,
     relaxed_slip_rate,
@@ -57,7 +58,8 @@ from lsd_core.units import GRAVITY_MPS2, RADPS_PER_RPM
 # State vector layout
 X, Y, PSI, VX, VY, R, PHI, PHID, W_FL, W_FR, W_RL, W_RR, AXF, AYF, STEER = range(15)
 KAPPA_FL = 15  # lagging slip ratios kappa' of the four tyres (FL FR RL RR), 15..18
-N_STATE = 19
+TW_FL = 19  # frictional work of the four tyres (J), 19..22: the tyre-wear proxy
+N_STATE = 23
 
 # Auxiliary outputs of one derivative evaluation
 (A_KAPPA, A_ALPHA, A_FX, A_FY, A_FZ) = (0, 4, 8, 12, 16)  # four wheels each, FL FR RL RR
@@ -422,6 +424,8 @@ def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray, aux: np.ndarray,
         fx, fy, mz = road_tyre_forces(tyre, c.road_friction_scale[i], fz, kappa, alpha, 0.0, vcx,
                                       i % 2 == 1)
         aux[A_KAPPA + i], aux[A_ALPHA + i], aux[A_FX + i], aux[A_FY + i] = kappa, alpha, fx, fy
+        dstate[TW_FL + i] = friction_power_w(fx, fy, vcx - state[W_FL + i] * c.wheel_radius_m,
+                                             vcy)
         fxb = fx * cos_d - fy * sin_d
         fyb = fx * sin_d + fy * cos_d
         sum_fx += fxb

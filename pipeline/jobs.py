@@ -135,23 +135,32 @@ def _target_speed(cfg: DictConfig) -> float:
     return math.nan if speed is None else float(speed)
 
 
-def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[str, Any]:
-    physics = physics_config(cfg)
+def stored_run(physics: dict[str, Any], store: Path, force: bool = False
+               ) -> tuple[str, dict[str, Any], bool]:
+    """The run of a physics config from the store, simulated and stored first unless it is
+    there (or ``force``): (run id, its result row, whether it was a cache hit). The run id is
+    the one ``run.py`` gives the same physics."""
     inputs = build_inputs(physics)
     rid = run_id(physics)
-    store = Path(to_absolute_path(cfg.store_dir))
     run_dir = store / rid
-    cache_hit = not cfg.force and storage.verified_provenance(run_dir) is not None
+    cache_hit = not force and storage.verified_provenance(run_dir) is not None
     if cache_hit:
         stored = storage.read_table(run_dir / storage.RESULT).to_pylist()[0]  # checksum verified
     else:
         if run_dir.exists():
-            log.info("replacing stored run %s (%s)", rid, "force" if cfg.force else "corrupt")
+            log.info("replacing stored run %s (%s)", rid, "force" if force else "corrupt")
             storage.discard_run(store, rid)
         result = inputs.simulate()
         storage.store_run(store, rid, result, physics, {
             **environment(), "started_utc": datetime.now(UTC).isoformat()})
         stored = storage.result_row(result)  # what was stored, without reading it back
+    return rid, stored, cache_hit
+
+
+def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[str, Any]:
+    store = Path(to_absolute_path(cfg.store_dir))
+    rid, stored, cache_hit = stored_run(physics_config(cfg), store, cfg.force)
+    run_dir = store / rid
     for name in (storage.TIMESERIES, storage.RESULT, storage.PROVENANCE):
         storage.link_or_copy(run_dir / name, out_dir / name)
     return {
@@ -207,12 +216,16 @@ class SweepSummary(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         cli.refuse_missing_scheduler(config)
+        if config.get("optimise") is not None:
+            return  # a study of setups (pipeline.optimise) keeps its own records
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         sweep_dir.mkdir(parents=True, exist_ok=True)
         storage.write_atomic(sweep_dir / JOBS_TOTAL,
                              lambda tmp: Path(tmp).write_text(f"{count_jobs(config)}\n"))
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        if config.get("optimise") is not None:
+            return
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         table = aggregate.write_sweep_summary(sweep_dir)
         failed = failed_jobs(table.to_pylist())

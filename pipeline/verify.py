@@ -54,7 +54,9 @@ def verify_run(job_dir: Path, tolerance: float) -> tuple[bool, str, float, str]:
     result = build_inputs(OmegaConf.create(physics)).simulate()
     worst, worst_diff = "-", 0.0
     for name, values in result.channels.items():
-        old = np.asarray(stored.get(name, []), dtype=float)
+        if name not in stored:  # a channel the stored run predates
+            continue
+        old = np.asarray(stored[name], dtype=float)
         new = np.asarray(values, dtype=float)
         diff = math.inf if old.shape != new.shape else float(
             np.max(np.abs(np.nan_to_num(new - old, nan=0.0)), initial=0.0))

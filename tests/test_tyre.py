@@ -400,3 +400,14 @@ def test_slick_peaks_where_a_racing_slick_has_them():
         # the Fy0 peak less the small vertical shift SVy: within 0.1 deg of the force's
         assert peak_slip_angle_scalar(slick.coefficients, fz) == pytest.approx(
             alpha_peak, abs=math.radians(0.1))
+
+
+def test_friction_power_of_free_rolling_and_a_sliding_tyre():
+    """|Fx Vsx| + |Fy Vsy|: nothing without slip velocity; mu Fz V for a locked wheel sliding
+    at V; either sign of force and slip velocity dissipates."""
+    from lsd_core.tyre import friction_power_w
+
+    assert friction_power_w(-120.0, 3000.0, 0.0, 0.0) == 0.0
+    mu, fz, speed = 1.6, 3500.0, 25.0
+    assert friction_power_w(-mu * fz, 0.0, speed, 0.0) == pytest.approx(mu * fz * speed)
+    assert friction_power_w(800.0, -2000.0, -0.5, 0.3) == pytest.approx(800 * 0.5 + 2000 * 0.3)

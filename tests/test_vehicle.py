@@ -28,6 +28,7 @@ from lsd_core.vehicle import (
     PHID,
     PSI,
     STEER,
+    TW_FL,
     VX,
     VY,
     W_FL,
@@ -363,3 +364,39 @@ def test_steady_straight_running_balances_drag_and_rolling_resistance(speed):
     assert aux[A_FX] + aux[A_FX + 1] == pytest.approx(drag + rear_rr.sum(), rel=1e-6)
     assert abs(dstate[VX]) < 1e-6 and np.abs(dstate[W_FL:W_FL + 4]).max() < 1e-3
     assert 0.0 < throttle < 1.0 and drag > 0.0 and rear_rr.sum() > 0.0
+
+
+def test_tyre_work_rates_are_the_friction_power_of_each_contact():
+    """The tyre-wear proxy's rates (lsd_core.tyre.friction_power_w): zero for a free-rolling
+    wheel (no slip velocity), |Fx| V for a wheel locked and sliding straight at V (Vsx = V,
+    Vsy = 0), and |Fx Vsx| + |Fy Vsy| with the wheel-centre velocities in a turn."""
+    c = constants()
+    speed = 20.0
+    state = np.zeros(N_STATE)
+    state[VX] = speed
+    for i in range(4):  # free rolling: omega R = Vcx, kappa' = 0
+        state[W_FL + i] = speed / c.wheel_radius_m
+    state[W_FL + 2] = 0.0  # the rear left locked, its lagging slip at -1: sliding
+    state[KAPPA_FL + 2] = -1.0
+    dstate, aux = np.empty(N_STATE), np.empty(N_AUX)
+    derivatives(c, TYRE.coefficients, inputs("diff=open").diff.model(), state,
+                Commands(0.0, 0.0, c.overall_ratios[2], math.nan), STUCK, dstate, aux)
+    assert dstate[TW_FL] == dstate[TW_FL + 1] == dstate[TW_FL + 3] == 0.0
+    assert aux[A_FX + 2] < -0.5 * aux[A_FZ + 2]  # a sliding tyre's friction force
+    assert dstate[TW_FL + 2] == pytest.approx(abs(aux[A_FX + 2]) * speed, rel=1e-12)
+    # held for T at constant speed, the work is mu Fz V T: the rate is constant
+    assert dstate[TW_FL + 2] * 2.0 == pytest.approx(abs(aux[A_FX + 2]) * speed * 2.0)
+
+
+def test_tyre_work_of_a_run_accumulates_and_sums():
+    run = inputs("diff=open", "manoeuvre.speed_mps=27.5").simulate()
+    s = run.summary
+    wheels = [s.tyre_work_fl_j, s.tyre_work_fr_j, s.tyre_work_rl_j, s.tyre_work_rr_j]
+    assert s.tyre_work_total_j == pytest.approx(sum(wheels), rel=1e-12)
+    for i, wheel in enumerate(("fl", "fr", "rl", "rr")):
+        channel = run.channels[f"tyre_work_{wheel}_j"]
+        assert channel[0] == 0.0 and np.all(np.diff(channel) >= 0.0)
+        assert channel[-1] <= wheels[i] <= channel[-1] * 1.05
+    # the steered, driven front axle does most of it, the loaded outer front (FL in this
+    # right-hand bend) most of all
+    assert s.tyre_work_fl_j == max(wheels) and sum(wheels[:2]) > 2.0 * sum(wheels[2:])

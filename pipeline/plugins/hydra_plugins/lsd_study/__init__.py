@@ -10,6 +10,7 @@ which ``run.py`` calls before Hydra scans for plugins, so a plain ``pip install 
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 
 from pipeline import launcher as _launcher
+from pipeline import optimise as _optimise
 from pipeline import sweeper as _sweeper
 
 
@@ -23,3 +24,7 @@ class StudyLauncher(_launcher.StudyLauncherBase):
 
 class ChunkedSubmititLauncher(_launcher.ChunkedSubmititLauncherBase):
     """Several jobs per submitit array task (Slurm, or submitit's local executor)."""
+
+
+class OptunaStudySweeper(_optimise.OptunaStudySweeperBase):
+    """Ask-and-tell Optuna study over a differential setup (pipeline.optimise)."""

@@ -1,0 +1,276 @@
+"""Differential setup optimisation: ``python -m pipeline.optimise -m +experiment=optimise_plate``.
+
+A trial is one Hydra job: it evaluates one setup (the composed config, with the sampled values
+of ``hydra.sweeper.params``) on the manoeuvres of ``optimise.manoeuvres``, each stored as an
+ordinary run (:func:`pipeline.jobs.stored_run`: the run id ``run.py`` gives the same physics,
+cache hits reused), and returns the objectives of ``optimise.objectives`` (a summary number of
+one of those runs each). The sweeper (:class:`OptunaStudySweeperBase`, plugin
+``hydra/sweeper=optuna_study``) asks Optuna for ``hydra.sweeper.n_jobs`` trials at a time,
+launches them through the configured launcher and tells Optuna the objectives (a failed run
+fails its trial). The study lives in SQLite under the sweep folder (``optuna.db``), so an
+interrupted optimisation continues from its finished trials; at the end the sweep folder gets
+``trials.parquet`` (one row per trial) and ``optimization_results.yaml`` (the Pareto front).
+
+Optuna (ask-and-tell, current releases) is used directly: Hydra's own Optuna sweeper pins
+optuna < 3, which cannot keep a study in SQLite beside SQLAlchemy 2.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Sequence
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import hydra
+from hydra.core.override_parser.types import ChoiceSweep, IntervalSweep, RangeSweep
+from hydra.core.plugins import Plugins
+from hydra.plugins.sweeper import Sweeper
+from hydra.types import HydraContext, TaskFunction
+from hydra.utils import to_absolute_path
+from omegaconf import DictConfig, OmegaConf
+
+from lsd_core.simulate import SUMMARY_NUMBERS
+from pipeline import cli, plugins, schema, storage
+from pipeline.build import plain
+from pipeline.identity import physics_config
+from pipeline.jobs import INPUT_ERRORS, stored_run
+from pipeline.sweeper import parse_override
+
+#: The file names of a study in its sweep folder.
+STUDY_DB, TRIALS, RESULTS = "optuna.db", "trials.parquet", "optimization_results.yaml"
+DIRECTIONS = ("minimize", "maximize")
+
+
+class OptimiseError(ValueError):
+    """A search space, objective or sampler that cannot be run; the message names the key."""
+
+
+@lru_cache(maxsize=32)
+def _manoeuvre(entry: tuple[str, ...]) -> dict[str, Any]:
+    """The ``manoeuvre`` node of ``entry`` (its overrides) as the Hydra app composes it, plain
+    (once per process: it does not depend on the setup)."""
+    from hydra import compose
+
+    return plain(compose(config_name="config", overrides=list(entry)).manoeuvre)
+
+
+def evaluate(cfg: DictConfig) -> dict[str, Any]:
+    """One trial: each manoeuvre of ``cfg.optimise.manoeuvres`` with this setup, then the
+    objectives (NaN where a run failed) and the run ids."""
+    store = Path(to_absolute_path(cfg.store_dir))
+    rows, run_ids = {}, {}
+    try:
+        physics = physics_config(cfg)
+        for name, entry in cfg.optimise.manoeuvres.items():
+            rid, row, _ = stored_run({**physics, "manoeuvre": _manoeuvre(tuple(entry))},
+                                     store, cfg.force)
+            rows[str(name)], run_ids[str(name)] = row, rid
+    except INPUT_ERRORS as err:  # a setup the sampler drew that the model refuses: failed
+        message = str(err).splitlines()[0]
+        return {"objectives": dict.fromkeys(map(str, cfg.optimise.objectives), math.nan),
+                "run_ids": run_ids, "errors": {"setup": message}}
+    objectives = {}
+    for metric, spec in cfg.optimise.objectives.items():
+        row = rows[spec.manoeuvre]
+        objectives[str(metric)] = float(row[metric]) if row["status"] == "ok" else math.nan
+    errors = {n: r["error"] for n, r in rows.items() if r["status"] != "ok"}
+    return {"objectives": objectives, "run_ids": run_ids, "errors": errors}
+
+
+def distribution(key: str, text: str) -> Any:
+    """The Optuna distribution of one search-space entry in Hydra's sweep grammar:
+    ``interval(a, b)`` (float; ``int(interval(a, b))`` integer), ``range(a, b[, step])`` or
+    ``choice(...)``; an empty or inverted range is an OptimiseError naming the key."""
+    import optuna
+
+    sweep = parse_override(f"{key}={text}").value()
+    where = f"hydra.sweeper.params.{key}={text}"
+    if isinstance(sweep, IntervalSweep):
+        if not sweep.start < sweep.end:
+            raise OptimiseError(f"{where}: empty or inverted interval (needs start < end)")
+        if isinstance(sweep.start, int) and isinstance(sweep.end, int):  # int(interval(..))
+            return optuna.distributions.IntDistribution(sweep.start, sweep.end)
+        return optuna.distributions.FloatDistribution(float(sweep.start), float(sweep.end))
+    if isinstance(sweep, RangeSweep):
+        values = list(sweep)
+        if not values:
+            raise OptimiseError(f"{where}: empty range")
+        return optuna.distributions.CategoricalDistribution(values)
+    if isinstance(sweep, ChoiceSweep):
+        if not sweep.list:
+            raise OptimiseError(f"{where}: empty choice")
+        return optuna.distributions.CategoricalDistribution(list(sweep.list))
+    raise OptimiseError(f"{where}: must be interval(a, b), int(interval(a, b)), range(...) or "
+                        "choice(...)")
+
+
+def checked_space(config: DictConfig, params: dict[str, str]) -> dict[str, Any]:
+    """The search space, each key a value of the composed config; OptimiseError otherwise."""
+    if not params:
+        raise OptimiseError("hydra.sweeper.params: empty; give the keys to search, e.g. "
+                            "diff.preload_n: interval(0, 5000)")
+    for key in params:
+        if OmegaConf.select(config, key, default=None) is None:
+            raise OptimiseError(f"hydra.sweeper.params.{key}: unknown parameter (not a key of "
+                                "the composed config)")
+    return {key: distribution(key, str(text)) for key, text in params.items()}
+
+
+def checked_objectives(config: DictConfig) -> dict[str, str]:
+    """{metric: direction} of ``optimise.objectives``; OptimiseError for an unknown metric,
+    manoeuvre or direction."""
+    spec = config.get("optimise")
+    if spec is None or not spec.get("objectives") or not spec.get("manoeuvres"):
+        raise OptimiseError("optimise: needs manoeuvres and objectives (e.g. +experiment="
+                            "optimise_plate)")
+    directions = {}
+    for metric, objective in spec.objectives.items():
+        where = f"optimise.objectives.{metric}"
+        if metric not in SUMMARY_NUMBERS:
+            raise OptimiseError(f"{where}: unknown objective; known are "
+                                + ", ".join(SUMMARY_NUMBERS))
+        if objective.manoeuvre not in spec.manoeuvres:
+            raise OptimiseError(f"{where}.manoeuvre={objective.manoeuvre}: not one of "
+                                f"optimise.manoeuvres ({', '.join(spec.manoeuvres)})")
+        if objective.direction not in DIRECTIONS:
+            raise OptimiseError(f"{where}.direction={objective.direction}: must be minimize "
+                                "or maximize")
+        directions[str(metric)] = str(objective.direction)
+    return directions
+
+
+def sampler(spec: DictConfig) -> Any:
+    """The sampler of ``hydra.sweeper.sampler``: NSGA-II (the default for several objectives:
+    Deb et al., IEEE Trans. Evol. Comput. 6, 2002) or TPE, with a fixed seed."""
+    import optuna
+
+    name, seed = spec.get("name", "nsga2"), spec.get("seed", 0)
+    if name == "nsga2":
+        return optuna.samplers.NSGAIISampler(seed=seed,
+                                             population_size=spec.get("population_size", 20))
+    if name == "tpe":
+        return optuna.samplers.TPESampler(seed=seed)
+    raise OptimiseError(f"hydra.sweeper.sampler.name={name}: must be nsga2 or tpe")
+
+
+class OptunaStudySweeperBase(Sweeper):
+    """The ask-and-tell sweeper (its Hydra plugin class is in ``pipeline/plugins``)."""
+
+    def __init__(self, n_trials: int, n_jobs: int, study_name: str, storage: str | None,
+                 sampler: DictConfig, params: DictConfig | None = None) -> None:
+        if n_trials < 1 or n_jobs < 1:
+            raise OptimiseError(f"hydra.sweeper.n_trials={n_trials}, n_jobs={n_jobs}: must "
+                                "be >= 1")
+        self.n_trials, self.n_jobs, self.study_name = n_trials, n_jobs, study_name
+        self.storage, self.sampler_spec = storage, sampler
+        self.params = {str(k): str(v) for k, v in (params or {}).items()}
+        self.config: DictConfig | None = None
+        self.launcher: Any = None
+
+    def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction,
+              config: DictConfig) -> None:
+        self.config = config
+        self.launcher = Plugins.instance().instantiate_launcher(
+            hydra_context=hydra_context, task_function=task_function, config=config)
+
+    def sweep(self, arguments: list[str]) -> Any:
+        import optuna
+
+        assert self.config is not None
+        # a sweep on the command line (diff.preload_n='interval(0, 5000)') joins the space
+        swept = {o.key_or_group: o.input_line.split("=", 1)[1]
+                 for o in map(parse_override, arguments) if o.is_sweep_override()}
+        arguments = [a for a in arguments if not parse_override(a).is_sweep_override()]
+        try:
+            space = checked_space(self.config, {**self.params, **swept})
+            directions = checked_objectives(self.config)
+            chosen = sampler(self.sampler_spec)
+        except OptimiseError as err:
+            print(f"error: {err}", file=sys.stderr)
+            raise SystemExit(2) from None
+        sweep_dir = Path(to_absolute_path(self.config.hydra.sweep.dir))
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        optuna.logging.set_verbosity(optuna.logging.WARNING)
+        study = optuna.create_study(
+            study_name=self.study_name, sampler=chosen, load_if_exists=True,
+            storage=self.storage or f"sqlite:///{sweep_dir / STUDY_DB}",
+            directions=list(directions.values()))
+        _fail_interrupted(study)
+        metrics = list(directions)
+        while (done := _finished(study)) < self.n_trials:
+            trials = [study.ask(space) for _ in range(min(self.n_jobs, self.n_trials - done))]
+            batch = [[*arguments, *(f"{key}={_text(value)}" for key, value in t.params.items())]
+                     for t in trials]
+            for trial, ret in zip(trials, self.launcher.launch(batch, trials[0].number),
+                                  strict=True):
+                result = ret.return_value
+                values = [result["objectives"][m] for m in metrics]
+                trial.set_user_attr("run_ids", result["run_ids"])
+                trial.set_user_attr("errors", result["errors"])
+                if any(math.isnan(v) for v in values):
+                    study.tell(trial, state=optuna.trial.TrialState.FAIL)
+                else:
+                    study.tell(trial, values)
+        write_trials(study, metrics, sweep_dir)
+        return study
+
+
+def _text(value: Any) -> str:
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def _finished(study: Any) -> int:
+    import optuna
+
+    states = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL)
+    return len(study.get_trials(deepcopy=False, states=states))
+
+
+def _fail_interrupted(study: Any) -> None:
+    """Trials left running by a killed optimisation are failed (their runs, if stored, are
+    cache hits when asked again)."""
+    import optuna
+
+    for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        study._storage.set_trial_state_values(trial._trial_id, optuna.trial.TrialState.FAIL)
+
+
+def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
+    """``trials.parquet`` (one row per trial: number, state, parameters, objectives, run ids)
+    and ``optimization_results.yaml`` (the sampler, directions and the Pareto front)."""
+    rows = []
+    for trial in study.get_trials(deepcopy=False):
+        values = trial.values or [math.nan] * len(metrics)
+        rows.append({"trial": trial.number, "state": trial.state.name,
+                     **{f"param.{k}": float(v) for k, v in trial.params.items()},
+                     **dict(zip(metrics, values, strict=True)),
+                     **{f"run_id.{k}": v for k, v in trial.user_attrs.get("run_ids", {}).items()},
+                     "error": "; ".join(f"{k}: {v}" for k, v in
+                                        trial.user_attrs.get("errors", {}).items())})
+    storage.write_table(storage.table_from_rows(rows), sweep_dir / TRIALS)
+    front = [{"trial": t.number, "params": dict(t.params),
+              "values": dict(zip(metrics, t.values, strict=True))} for t in study.best_trials]
+    text = OmegaConf.to_yaml({"name": study.study_name,
+                              "directions": [d.name.lower() for d in study.directions],
+                              "objectives": list(metrics), "pareto_front": front})
+    storage.write_bytes(sweep_dir / RESULTS, text.encode())
+
+
+schema.register()
+cli.register()
+plugins.use()
+
+
+@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
+def main(cfg: DictConfig) -> dict[str, Any]:
+    return evaluate(cfg)
+
+
+if __name__ == "__main__":
+    # the study's sweeper whatever conf/config.yaml chooses (a command-line choice wins)
+    sys.argv.append("hydra/sweeper=optuna_study")
+    cli.refuse_unrunnable(sys.argv[1:])
+    main()

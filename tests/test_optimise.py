@@ -1,0 +1,86 @@
+"""The setup optimisation (pipeline/optimise.py): bad input before any trial, the same trials
+for the same seed, resuming without repeating, and agreement with a grid of runs."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pyarrow.parquet as pq
+from helpers import ROOT, run, summary
+
+#: One manoeuvre and one objective: the corner time at 28 m/s against the drive ramp angle.
+CORNER_ONLY = [
+    "+experiment=optimise_plate", "~optimise.manoeuvres.skidpan", "~optimise.manoeuvres.liftoff",
+    "~optimise.objectives.lateral_acceleration_limit_mps2",
+    "~optimise.objectives.liftoff_yaw_rate_ratio", "~optimise.objectives.tyre_work_total_j",
+    "~hydra.sweeper.params", "diff.ramp_angle_drive_deg=interval(30.0, 80.0)",
+    "hydra.sweeper.sampler.name=tpe", "hydra.sweeper.n_jobs=4"]
+
+
+def optimise(args, tmp_path, check=True):
+    cmd = [sys.executable, "-m", "pipeline.optimise", "-m", *args,
+           f"store_dir={tmp_path / 'store'}"]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
+    if check and done.returncode != 0:
+        raise AssertionError(f"{cmd} exited {done.returncode}:\n{done.stderr[-3000:]}")
+    return done
+
+
+def trials(sweep):
+    return pq.read_table(sweep / "trials.parquet").to_pylist()
+
+
+def test_bad_search_space_or_objective_is_one_line_before_any_trial(tmp_path):
+    cases = [
+        ("diff.preload_n=interval(5000.0, 0.0)",
+         "error: hydra.sweeper.params.diff.preload_n=interval(5000.0, 0.0): empty or inverted "
+         "interval (needs start < end)"),
+        ("+diff.bogus=interval(0.0, 1.0)",
+         "error: hydra.sweeper.params.diff.bogus: unknown parameter (not a key of the composed "
+         "config)"),
+        ("+optimise.objectives.bogus_s={manoeuvre: corner, direction: minimize}",
+         "error: optimise.objectives.bogus_s: unknown objective; known are"),
+    ]
+    for k, (override, message) in enumerate(cases):
+        sweep = tmp_path / f"s{k}"
+        done = optimise(["+experiment=optimise_plate", override, f"hydra.sweep.dir={sweep}"],
+                        tmp_path, check=False)
+        lines = done.stderr.strip().splitlines()
+        assert done.returncode == 2 and len(lines) == 1 and lines[0].startswith(message), lines
+        assert not (sweep / "0").exists()
+
+
+def test_same_seed_same_trials_and_a_rerun_continues_without_repeating(tmp_path):
+    first, second = tmp_path / "a", tmp_path / "b"
+    for sweep in (first, second):
+        optimise([*CORNER_ONLY, "hydra.sweeper.n_trials=4", f"hydra.sweep.dir={sweep}"],
+                 tmp_path)
+    a, b = trials(first), trials(second)
+    assert [t["param.diff.ramp_angle_drive_deg"] for t in a] == [
+        t["param.diff.ramp_angle_drive_deg"] for t in b]
+    optimise([*CORNER_ONLY, "hydra.sweeper.n_trials=6", f"hydra.sweep.dir={first}"], tmp_path)
+    resumed = trials(first)
+    assert [t["trial"] for t in resumed] == list(range(6))
+    assert resumed[:4] == a  # the finished trials kept, none repeated
+    assert all(t["state"] == "COMPLETE" and t["manoeuvre_time_s"] > 7.0 for t in resumed)
+
+
+def test_the_optimiser_finds_the_grids_optimum(tmp_path):
+    """Twelve TPE trials over the drive ramp angle find the quickest corner within one step
+    of a grid of six runs of run.py (whose run ids they share)."""
+    grid = tmp_path / "grid"
+    run(["-m", "diff=plate", "manoeuvre.speed_mps=28",
+         "diff.ramp_angle_drive_deg=30,40,50,60,70,80", f"hydra.sweep.dir={grid}"], tmp_path)
+    rows = summary(grid)
+    best_grid = min(rows, key=lambda r: r["manoeuvre_time_s"])
+    study = tmp_path / "study"
+    optimise([*CORNER_ONLY, "hydra.sweeper.n_trials=12", f"hydra.sweep.dir={study}"], tmp_path)
+    found = min(trials(study), key=lambda t: t["manoeuvre_time_s"])
+    assert abs(found["param.diff.ramp_angle_drive_deg"]
+               - best_grid["diff.ramp_angle_drive_deg"]) <= 10.0
+    assert found["manoeuvre_time_s"] <= best_grid["manoeuvre_time_s"] + 1e-3
+    # a trial's run is an ordinary stored run: the one run.py gives the same setup
+    stored = {p.name for p in (tmp_path / "store").iterdir() if not p.name.startswith(".")}
+    assert {r["run_id"] for r in rows} <= stored
+    assert {t["run_id.corner"] for t in trials(study)} <= stored
