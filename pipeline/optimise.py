@@ -39,8 +39,6 @@ from pipeline.identity import physics_config
 from pipeline.jobs import INPUT_ERRORS, stored_run
 from pipeline.sweeper import parse_override
 
-#: The file names of a study in its sweep folder.
-STUDY_DB, TRIALS, RESULTS = "optuna.db", "trials.parquet", "optimization_results.yaml"
 DIRECTIONS = ("minimize", "maximize")
 
 
@@ -166,7 +164,8 @@ class OptunaStudySweeperBase(Sweeper):
                                 "be >= 1")
         self.n_trials, self.n_jobs, self.study_name = n_trials, n_jobs, study_name
         self.storage, self.sampler_spec = storage, sampler
-        self.params = {str(k): str(v) for k, v in (params or {}).items()}
+        # a null entry drops a parameter of the preset a preset builds on
+        self.params = {str(k): str(v) for k, v in (params or {}).items() if v is not None}
         self.config: DictConfig | None = None
         self.launcher: Any = None
 
@@ -196,9 +195,12 @@ class OptunaStudySweeperBase(Sweeper):
         optuna.logging.set_verbosity(optuna.logging.WARNING)
         study = optuna.create_study(
             study_name=self.study_name, sampler=chosen, load_if_exists=True,
-            storage=self.storage or f"sqlite:///{sweep_dir / STUDY_DB}",
+            storage=self.storage or f"sqlite:///{sweep_dir / storage.STUDY_DB}",
             directions=list(directions.values()))
         _fail_interrupted(study)
+        if not study.trials:  # the configured setup (conf/diff: the paper's) is trial 0
+            study.enqueue_trial({key: OmegaConf.select(self.config, key) for key in space},
+                                skip_if_exists=True)
         metrics = list(directions)
         while (done := _finished(study)) < self.n_trials:
             trials = [study.ask(space) for _ in range(min(self.n_jobs, self.n_trials - done))]
@@ -250,13 +252,13 @@ def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
                      **{f"run_id.{k}": v for k, v in trial.user_attrs.get("run_ids", {}).items()},
                      "error": "; ".join(f"{k}: {v}" for k, v in
                                         trial.user_attrs.get("errors", {}).items())})
-    storage.write_table(storage.table_from_rows(rows), sweep_dir / TRIALS)
+    storage.write_table(storage.table_from_rows(rows), sweep_dir / storage.TRIALS)
     front = [{"trial": t.number, "params": dict(t.params),
               "values": dict(zip(metrics, t.values, strict=True))} for t in study.best_trials]
     text = OmegaConf.to_yaml({"name": study.study_name,
                               "directions": [d.name.lower() for d in study.directions],
                               "objectives": list(metrics), "pareto_front": front})
-    storage.write_bytes(sweep_dir / RESULTS, text.encode())
+    storage.write_bytes(sweep_dir / storage.RESULTS, text.encode())
 
 
 schema.register()

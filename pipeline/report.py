@@ -100,6 +100,8 @@ def load_study(dirs: list[Path]) -> Study:
         if (directory / characteristics.LOCKING).is_file():
             chars.update(_load_characteristics(directory, gaps))
             continue
+        if (directory / storage.TRIALS).is_file():
+            continue  # a setup optimisation: its own section (pipeline/report_optimise.py)
         summary = directory / storage.SUMMARY
         if not summary.is_file():
             gaps.append(f"{directory}: no {storage.SUMMARY} (not a sweep or characteristics "
@@ -762,9 +764,11 @@ def write_report(dirs: list[Path], out: Path, svg: bool = False) -> list[Path]:
         tables = write_tables(study, out)
         written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
                                       "skidpan_limits.csv", "skidpan_limits.md")]
-    from pipeline import explore, report_tests  # their sections build on this module's
+    from pipeline import explore, report_optimise, report_tests  # built on this module
 
     sections = report_tests.write_sections(study, out)
+    sections += [s for k, d in enumerate(report_optimise.study_dirs(dirs))
+                 if (s := report_optimise.optimise_section(study, d, out, f"optimise_{k}"))]
     written += [path for section in sections for path in section.paths]
     parts = [s.html for s in sections]
     by_sweep = study.runs.groupby("sweep", sort=False) if "sweep" in study.runs else ()

@@ -65,9 +65,10 @@ def _html(title: str, intro: str, table: pd.DataFrame, digits: dict[str, int],
 def liftoff_section(study: Study, out: Path) -> Section | None:
     """ISO 9816 plots (yaw-rate ratio and path deviation against the initial lateral
     acceleration) and the traces at :data:`TRACE_LEVEL_MPS2`."""
-    runs = _ok_runs(study, "liftoff").sort_values("initial_lateral_acceleration_mps2")
+    runs = _ok_runs(study, "liftoff")
     if runs.empty:
         return None
+    runs = runs.sort_values("initial_lateral_acceleration_mps2")
     plt = _pyplot()
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for diff in _diffs(runs):

@@ -84,3 +84,12 @@ def test_the_optimiser_finds_the_grids_optimum(tmp_path):
     stored = {p.name for p in (tmp_path / "store").iterdir() if not p.name.startswith(".")}
     assert {r["run_id"] for r in rows} <= stored
     assert {t["run_id.corner"] for t in trials(study)} <= stored
+    # trial 0 is the configured setup (conf/diff/plate.yaml), as run.py's job for it
+    assert trials(study)[0]["param.diff.ramp_angle_drive_deg"] == 45.0
+    # the report's section, from the stored study only
+    from pipeline import report
+
+    written = {p.name for p in report.write_report([study], tmp_path / "report")}
+    page = (tmp_path / "report" / "report.html").read_text()
+    assert "optimise_0.png" in written and "Setup optimisation: optimise_plate" in page
+    assert "diff.ramp_angle_drive_deg" in page and "alt='optimise_0'" in page

@@ -1,0 +1,108 @@
+"""The report's section on a setup optimisation (pipeline.optimise), from its stored study only:
+the trade-off fronts, the best setups beside the configured one, and which parameters matter.
+
+A study folder holds ``trials.parquet`` (one row per trial: ``param.<key>`` columns, one column
+per objective, the run ids) and ``optuna.db``; trial 0 is the configured setup (the paper's,
+for the plate, VC and VCP presets).
+"""
+
+from __future__ import annotations
+
+import html
+import warnings
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from pipeline import storage
+from pipeline.report import Study, _html_table, _pyplot, _save, figure_html, table_cells
+from pipeline.report_tests import Section
+
+#: Setups listed beside the configured one: the quickest of the Pareto front.
+BEST_SHOWN = 6
+TIME, LIMIT, STABILITY, WORK = ("manoeuvre_time_s", "lateral_acceleration_limit_mps2",
+                                "liftoff_yaw_rate_ratio", "tyre_work_total_j")
+
+
+def load(directory: Path) -> tuple[pd.DataFrame, dict] | None:
+    """The trials and the results file of a study folder, or None if it is not one."""
+    if not (directory / storage.TRIALS).is_file():
+        return None
+    trials = storage.read_table(directory / storage.TRIALS).to_pandas()
+    results = yaml.safe_load((directory / storage.RESULTS).read_text())
+    return trials, results
+
+
+def importances(directory: Path, results: dict) -> pd.DataFrame:
+    """Each parameter's importance for each objective, by Optuna's default evaluator
+    (PED-ANOVA: how much a parameter decides reaching an objective's best values)."""
+    import optuna
+
+    study = optuna.load_study(study_name=results["name"],
+                              storage=f"sqlite:///{directory / storage.STUDY_DB}")
+    rows = {}
+    for k, (metric, direction) in enumerate(zip(results["objectives"], results["directions"],
+                                                strict=True)):
+        sign = -1.0 if direction == "maximize" else 1.0  # it ranks low values as best
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            rows[metric] = optuna.importance.get_param_importances(
+                study, target=lambda t, k=k, s=sign: s * t.values[k])
+    return pd.DataFrame(rows).fillna(0.0)
+
+
+def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Section | None:
+    """The fronts figure, the best-setups table and the importances of one study folder."""
+    loaded = load(directory)
+    if loaded is None:
+        return None
+    trials, results = loaded
+    done = trials[trials["state"] == "COMPLETE"]
+    params = [c for c in trials.columns if c.startswith("param.")]
+    front = {t["trial"] for t in results["pareto_front"]}
+    plt = _pyplot()
+    # the manoeuvre time against each other objective there is (else against the trial)
+    others = [m for m in (WORK, LIMIT) if m in done] or ["trial"]
+    fig, axes = plt.subplots(1, len(others), figsize=(5.5 * len(others) + 0.5, 4.2),
+                             squeeze=False, constrained_layout=True)
+    colour = done.get(STABILITY)
+    on_front = done[done["trial"].isin(front)]
+    configured = done[done["trial"] == 0]
+    for ax, other in zip(axes[0], others, strict=True):
+        points = ax.scatter(done[other], done[TIME], c=colour, cmap="viridis_r", s=14)
+        ax.scatter(on_front[other], on_front[TIME], facecolors="none", edgecolors="#d62728",
+                   s=40, lw=0.9, label="Pareto front (all objectives)")
+        ax.scatter(configured[other], configured[TIME], marker="*", s=160, color="black",
+                   label="configured setup (trial 0)")
+        ax.set(xlabel=other, ylabel=f"{TIME} (corner)")
+        ax.legend(fontsize=7)
+    if colour is not None:
+        fig.colorbar(points, ax=axes[0].tolist(), label=f"{STABILITY} (lift-off; > 1: tuck-in)")
+    fig.suptitle(f"Setup optimisation {results['name']}: {len(done)} trials")
+    paths = _save(fig, study, out, name)
+    best = done[done["trial"].isin(front)].sort_values(TIME).head(BEST_SHOWN)
+    shown = pd.concat([done[done["trial"] == 0], best]).drop_duplicates("trial")
+    columns = ["trial", *params, *results["objectives"]]
+    digits = {**dict.fromkeys(params, 1), **dict.fromkeys(results["objectives"], 4)}
+    weights = importances(directory, results)
+    rows = [[key, *(f"{weights.loc[key, m]:.2f}" for m in weights.columns)]
+            for key in weights.index]
+    text = (f"<h2>Setup optimisation: {html.escape(results['name'])}</h2><p>{len(done)} "
+            f"completed trials of {len(trials)} ({html.escape(str(directory))}); objectives "
+            + ", ".join(f"{m} ({d})" for m, d in zip(results["objectives"],
+                                                     results["directions"], strict=True))
+            + ". Trial 0 is the configured setup; the others are the quickest of the Pareto "
+            "front.</p>" + _html_table(columns, table_cells(shown[columns], digits))
+            + "<p>Which parameters matter (Optuna's importance, per objective):</p>"
+            + _html_table(["parameter", *weights.columns], rows)
+            + figure_html(out, name, "Manoeuvre time against the tyres' frictional work (a) "
+                          "and the skid pan limit (b), each trial coloured by its lift-off "
+                          "yaw-rate ratio; red rings: the Pareto front over all objectives; "
+                          "star: the configured setup."))
+    return Section([*paths], text)
+
+
+def study_dirs(dirs: list[Path]) -> list[Path]:
+    """The optimisation study folders among ``dirs``."""
+    return [d for d in dirs if (d / storage.TRIALS).is_file()]
