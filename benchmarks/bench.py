@@ -7,7 +7,8 @@
    launcher (pipeline/launcher.py) and Hydra's basic one, a 40-run sweep with the project's
    launcher at n_jobs 1 and 2 and with joblib at 2, and a 100-run sweep;
 4. scale: a 1,000-run design-of-experiments sweep (plate drive ramp angle x preload x speed)
-   with the project's launcher at n_jobs 2, its aggregation and report (skipped with --quick);
+   with the project's launcher at n_jobs 2, its aggregation and report, and the 200-trial
+   setup optimisation (both skipped with --quick);
 5. accuracy against cost: corner time and peak lateral acceleration against the step.
 
 Prints each table and writes them, with the machine's description, to DIR/benchmarks.json
@@ -208,6 +209,18 @@ def scale(tmp: Path) -> dict:
             "stored bytes per run (store)": stored / max(runs, 1)}
 
 
+def optimisation(tmp: Path) -> dict:
+    """``python -m pipeline.optimise -m +experiment=optimise_plate``: 200 trials, 3 runs each,
+    into an empty store (issue 18's target: <= 3 min on 2 cores)."""
+    wall, _ = timed([PY, "-m", "pipeline.optimise", "-m", "+experiment=optimise_plate",
+                     f"hydra.sweep.dir={tmp / 'optimise'}", f"store_dir={tmp / 'optimise-store'}"])
+    import pyarrow.parquet as pq
+
+    trials = pq.read_table(tmp / "optimise" / "trials.parquet").to_pandas()
+    return {"trials": len(trials), "completed": int((trials["state"] == "COMPLETE").sum()),
+            "wall_s": wall, "trials_per_s": len(trials) / wall}
+
+
 def accuracy() -> list[dict]:
     from pipeline.build import compose_inputs
 
@@ -233,7 +246,7 @@ def markdown(results: dict) -> str:
     lines = [f"Machine: {results['machine']['cpu']}, {results['machine']['cores']} cores, "
              f"Python {results['machine']['python']}, numba "
              f"{results['machine']['packages']['numba']}; {results['machine']['date_utc']}.", ""]
-    for section in ("single_run", "whole_process", "sweeps", "scale"):
+    for section in ("single_run", "whole_process", "sweeps", "scale", "optimisation"):
         if section in results:
             lines += [f"**{section.replace('_', ' ')}**", "", "| quantity | value |",
                       "|---|---|"]
@@ -266,6 +279,8 @@ def main() -> None:
         if not args.quick:
             results["scale"] = scale(tmp)
             print("scale", json.dumps(results["scale"], indent=1), flush=True)
+            results["optimisation"] = optimisation(tmp)
+            print("optimisation", json.dumps(results["optimisation"], indent=1), flush=True)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     args.out.mkdir(parents=True, exist_ok=True)
