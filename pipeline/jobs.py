@@ -173,11 +173,11 @@ def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[
 
 def _progress_line(row: dict[str, Any], overrides: dict[str, Any], sweep_dir: Path | None,
                    wall_s: float) -> str:
-    jobs = "0"  # a single run is job 0; a sweep's jobs are numbered from 0, as its folders
+    jobs = ""  # a single run is job 0; a sweep's jobs are numbered from 0, as its folders
     if sweep_dir is not None:
         total = (sweep_dir / JOBS_TOTAL).read_text().strip() \
             if (sweep_dir / JOBS_TOTAL).is_file() else ""
-        jobs = f"0-{int(total) - 1}" if total.isdigit() else "0-?"
+        jobs = f" (jobs 0-{int(total) - 1})" if total.isdigit() else " (jobs 0-?)"
     swept = " ".join(f"{k}={v}" for k, v in overrides.items())
     if row["status"] == "ok":
         if math.isnan(row["manoeuvre_time_s"]):
@@ -187,7 +187,7 @@ def _progress_line(row: dict[str, Any], overrides: dict[str, Any], sweep_dir: Pa
     else:
         outcome = row["error"]
     cache = " (cache hit)" if row["cache_hit"] else ""
-    return (f"job {row['job']} (jobs {jobs}) run_id={row['run_id'] or '-'} {swept}: "
+    return (f"job {row['job']}{jobs} run_id={row['run_id'] or '-'} {swept}: "
             f"{row['status']}, {outcome}{cache}, wall {wall_s:.2f} s")
 
 
