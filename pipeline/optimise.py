@@ -237,7 +237,7 @@ def _fail_interrupted(study: Any) -> None:
     import optuna
 
     for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
-        study._storage.set_trial_state_values(trial._trial_id, optuna.trial.TrialState.FAIL)
+        study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
 
 
 def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
@@ -261,17 +261,15 @@ def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
     storage.write_bytes(sweep_dir / storage.RESULTS, text.encode())
 
 
-schema.register()
-cli.register()
-plugins.use()
-
-
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> dict[str, Any]:
     return evaluate(cfg)
 
 
 if __name__ == "__main__":
+    schema.register()
+    cli.register()  # the help template's listing of conf/
+    plugins.use()  # the project's sweeper and launcher for Hydra's plugin scan
     # the study's sweeper whatever conf/config.yaml chooses (a command-line choice wins)
     sys.argv.append("hydra/sweeper=optuna_study")
     cli.refuse_unrunnable(sys.argv[1:])
