@@ -5,17 +5,19 @@ list, every config file, the schemas), 0.1-0.3 s a job here, most of a sweep's t
 share a structure (the group choices and the add, delete and package overrides: as in
 :func:`pipeline.sweeper.covering_subset`) differ only in value overrides, which Hydra applies
 last, one by one, onto the composed config. So this launcher composes once per structure with
-Hydra and applies each job's value overrides to a copy with Hydra's own override parser and
-applicator (typed by the structured schemas), then sets what Hydra derives from the overrides
-(``hydra.overrides.task``, ``hydra.job.override_dirname``, job id and num).
+Hydra and applies each job's value overrides to that config in place (the previous job's
+undone first) with Hydra's own override parser and applicator (typed by the structured
+schemas), then sets what Hydra derives from the overrides (``hydra.overrides.task``,
+``hydra.job.override_dirname``, job id and num, the output folder).
 
 It checks itself before any job runs: for the first job of every structure and a sample of
 the others, the config it built must equal Hydra's own composition, else the sweep stops with
 one line naming the job and the first key that differs.
 
-Jobs then run through Hydra's ``run_job`` (job directories, ``.hydra/`` files, logging,
-callbacks, return values as with the basic launcher) in ``n_jobs`` worker processes that live
-for the whole sweep and take the jobs in chunks (``n_jobs`` as joblib's: -1 is every core,
+Jobs then run through :func:`run_study_job`, Hydra's ``run_job`` semantics (job directories,
+``.hydra/`` files, logging, callbacks, return values as with the basic launcher) without its
+whole-config copies, in ``n_jobs`` worker processes that live for the launch and take the
+jobs in chunks (``n_jobs`` as joblib's: -1 is every core,
 1 runs in this process). Workers are forked, so they inherit the composed configs and the
 task function without pickling.
 """
