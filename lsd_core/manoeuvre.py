@@ -57,6 +57,8 @@ class Manoeuvre:
     start_speed_key: ClassVar[str]
     #: the lowest gear (index, 0 = first) the start may use
     lowest_gear: ClassVar[int] = 0
+    #: the :class:`lsd_core.simulate.Summary` numbers :meth:`measures` sets
+    measured: ClassVar[tuple[str, ...]] = ()
 
     def path(self) -> Path:
         """The racing line."""

@@ -217,6 +217,24 @@ class Summary:
 #: The physics numbers of :class:`Summary` (what a re-simulation must reproduce).
 SUMMARY_NUMBERS = tuple(f.name for f in fields(Summary)
                         if f.type in ("float", float) and not f.metadata["measured"])
+#: The numbers every run sets, whatever its manoeuvre.
+EVERY_RUN_NUMBERS = ("peak_lateral_acceleration_mps2", "max_path_error_m", "end_time_s",
+                     *(f"tyre_work_{wheel}_j" for wheel in WHEELS), "tyre_work_total_j")
+
+
+def summary_numbers(manoeuvre: Manoeuvre) -> tuple[str, ...]:
+    """The :class:`Summary` numbers a finished run of ``manoeuvre`` sets; the others stay NaN.
+
+    A timed manoeuvre (one that finishes at the path's end) gives its manoeuvre time; a test
+    that runs to a limit (a finite ``end_path_error_m``: the skid pan, the steady circle) its
+    lateral acceleration limit; a standard test adds its own (:attr:`Manoeuvre.measured`).
+    """
+    man = manoeuvre.model()
+    return (*EVERY_RUN_NUMBERS,
+            *(("manoeuvre_time_s",) if man.finishes_at_path_end else ()),
+            *(("lateral_acceleration_limit_mps2",) if math.isfinite(man.end_path_error_m)
+              else ()),
+            *manoeuvre.measured)
 
 
 @dataclass(frozen=True)
@@ -614,16 +632,16 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
     ok = end in OK_ENDS
     channels = {c.name: out.log[:n_log, k].astype(c.dtype) for k, c in enumerate(CHANNELS)}
     numbers = {
-        "manoeuvre_time_s": finish_time if man.finishes_at_path_end and ok else math.nan,
+        "manoeuvre_time_s": finish_time if ok else math.nan,
         "peak_lateral_acceleration_mps2": peak_ay,
-        # a limit is what a test that runs to one reports (the skid pan, the steady circle)
-        "lateral_acceleration_limit_mps2": (limit_ay if math.isfinite(man.end_path_error_m)
-                                            else math.nan),
+        "lateral_acceleration_limit_mps2": limit_ay,
         "max_path_error_m": max_error, "end_time_s": steps * solver.dt_s,
         # the end state (the loop changes the start's state in place)
         **{f"tyre_work_{wheel}_j": float(start.state[TW_FL + i])
            for i, wheel in enumerate(WHEELS)},
         "tyre_work_total_j": float(start.state[TW_FL:TW_FL + 4].sum())}
+    produced = summary_numbers(manoeuvre)
+    numbers = {name: value if name in produced else math.nan for name, value in numbers.items()}
     if ok:
         numbers.update(manoeuvre.measures(channels))
     summary = Summary(status="ok" if ok else "failed", error=end_reason(end, manoeuvre),

@@ -32,9 +32,9 @@ from hydra.types import HydraContext, TaskFunction
 from hydra.utils import to_absolute_path
 from omegaconf import DictConfig, OmegaConf
 
-from lsd_core.simulate import SUMMARY_NUMBERS
+from lsd_core.simulate import SUMMARY_NUMBERS, summary_numbers
 from pipeline import cli, plugins, schema, storage
-from pipeline.build import plain
+from pipeline.build import manoeuvre_from_config, plain
 from pipeline.identity import physics_config
 from pipeline.jobs import INPUT_ERRORS, stored_run
 from pipeline.sweeper import parse_override
@@ -53,6 +53,15 @@ def _manoeuvre(entry: tuple[str, ...]) -> dict[str, Any]:
     from hydra import compose
 
     return plain(compose(config_name="config", overrides=list(entry)).manoeuvre)
+
+
+def _produced(entry: tuple[str, ...]) -> tuple[str, ...]:
+    """The summary numbers a finished run of the manoeuvre of ``entry`` sets."""
+    try:
+        return summary_numbers(manoeuvre_from_config(_manoeuvre(entry)))
+    except INPUT_ERRORS as err:
+        raise OptimiseError(f"optimise.manoeuvres: {list(entry)}: "
+                            f"{str(err).splitlines()[0]}") from None
 
 
 def evaluate(cfg: DictConfig) -> dict[str, Any]:
@@ -133,6 +142,10 @@ def checked_objectives(config: DictConfig) -> dict[str, str]:
         if objective.manoeuvre not in spec.manoeuvres:
             raise OptimiseError(f"{where}.manoeuvre={objective.manoeuvre}: not one of "
                                 f"optimise.manoeuvres ({', '.join(spec.manoeuvres)})")
+        produced = _produced(tuple(spec.manoeuvres[objective.manoeuvre]))
+        if metric not in produced:
+            raise OptimiseError(f"{where}.manoeuvre={objective.manoeuvre}: that manoeuvre "
+                                f"does not produce {metric}; it gives " + ", ".join(produced))
         if objective.direction not in DIRECTIONS:
             raise OptimiseError(f"{where}.direction={objective.direction}: must be minimize "
                                 "or maximize")
@@ -140,12 +153,14 @@ def checked_objectives(config: DictConfig) -> dict[str, str]:
     return directions
 
 
-def sampler(spec: DictConfig) -> Any:
+def sampler(spec: DictConfig, resumed_after: int = 0) -> Any:
     """The sampler of ``hydra.sweeper.sampler``: NSGA-II (the default for several objectives:
-    Deb et al., IEEE Trans. Evol. Comput. 6, 2002) or TPE, with a fixed seed."""
+    Deb et al., IEEE Trans. Evol. Comput. 6, 2002) or TPE, with a fixed seed. A study resumed
+    after ``resumed_after`` trials seeds it with seed + resumed_after: still the same trials
+    for the same history, but not the first run's random draws again."""
     import optuna
 
-    name, seed = spec.get("name", "nsga2"), spec.get("seed", 0)
+    name, seed = spec.get("name", "nsga2"), spec.get("seed", 0) + resumed_after
     if name == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=seed,
                                              population_size=spec.get("population_size", 20))
@@ -198,7 +213,9 @@ class OptunaStudySweeperBase(Sweeper):
             storage=self.storage or f"sqlite:///{sweep_dir / storage.STUDY_DB}",
             directions=list(directions.values()))
         _fail_interrupted(study)
-        if not study.trials:  # the configured setup (conf/diff: the paper's) is trial 0
+        if study.trials:
+            study.sampler = sampler(self.sampler_spec, resumed_after=len(study.trials))
+        else:  # the configured setup (conf/diff: the paper's) is trial 0
             study.enqueue_trial({key: OmegaConf.select(self.config, key) for key in space},
                                 skip_if_exists=True)
         metrics = list(directions)
@@ -224,34 +241,50 @@ def _text(value: Any) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
+#: The error of a trial a killed optimisation left running (the study's user attribute
+#: ``interrupted`` lists them).
+INTERRUPTED = "interrupted: the optimisation stopped before this trial finished; asked again"
+
+
 def _finished(study: Any) -> int:
+    """Trials that count towards ``n_trials``: complete, or failed by their runs (not those
+    a killed optimisation interrupted)."""
     import optuna
 
     states = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL)
-    return len(study.get_trials(deepcopy=False, states=states))
+    interrupted = set(study.user_attrs.get("interrupted", []))
+    return sum(1 for t in study.get_trials(deepcopy=False, states=states)
+               if t.number not in interrupted)
 
 
 def _fail_interrupted(study: Any) -> None:
-    """Trials left running by a killed optimisation are failed (their runs, if stored, are
-    cache hits when asked again)."""
+    """Trials left running by a killed optimisation are failed, listed as interrupted, and
+    their setups asked again (their runs, if stored, are cache hits)."""
     import optuna
 
-    for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+    running = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
+    if not running:
+        return
+    study.set_user_attr("interrupted", [*study.user_attrs.get("interrupted", []),
+                                        *(t.number for t in running)])
+    for trial in running:
         study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+        study.enqueue_trial(trial.params)
 
 
 def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
     """``trials.parquet`` (one row per trial: number, state, parameters, objectives, run ids)
     and ``optimization_results.yaml`` (the sampler, directions and the Pareto front)."""
-    rows = []
+    rows, interrupted = [], set(study.user_attrs.get("interrupted", []))
     for trial in study.get_trials(deepcopy=False):
         values = trial.values or [math.nan] * len(metrics)
+        errors = ({"trial": INTERRUPTED} if trial.number in interrupted
+                  else trial.user_attrs.get("errors", {}))
         rows.append({"trial": trial.number, "state": trial.state.name,
                      **{f"param.{k}": float(v) for k, v in trial.params.items()},
                      **dict(zip(metrics, values, strict=True)),
                      **{f"run_id.{k}": v for k, v in trial.user_attrs.get("run_ids", {}).items()},
-                     "error": "; ".join(f"{k}: {v}" for k, v in
-                                        trial.user_attrs.get("errors", {}).items())})
+                     "error": "; ".join(f"{k}: {v}" for k, v in errors.items())})
     storage.write_table(storage.table_from_rows(rows), sweep_dir / storage.TRIALS)
     front = [{"trial": t.number, "params": dict(t.params),
               "values": dict(zip(metrics, t.values, strict=True))} for t in study.best_trials]

@@ -3,8 +3,11 @@ for the same seed, resuming without repeating, and agreement with a grid of runs
 
 from __future__ import annotations
 
+import os
+import signal
 import subprocess
 import sys
+import time
 
 import pyarrow.parquet as pq
 from helpers import ROOT, run, summary
@@ -41,6 +44,9 @@ def test_bad_search_space_or_objective_is_one_line_before_any_trial(tmp_path):
          "config)"),
         ("+optimise.objectives.bogus_s={manoeuvre: corner, direction: minimize}",
          "error: optimise.objectives.bogus_s: unknown objective; known are"),
+        ("optimise.objectives.liftoff_yaw_rate_ratio.manoeuvre=corner",
+         "error: optimise.objectives.liftoff_yaw_rate_ratio.manoeuvre=corner: that manoeuvre "
+         "does not produce liftoff_yaw_rate_ratio; it gives peak_lateral_acceleration_mps2"),
     ]
     for k, (override, message) in enumerate(cases):
         sweep = tmp_path / f"s{k}"
@@ -64,6 +70,55 @@ def test_same_seed_same_trials_and_a_rerun_continues_without_repeating(tmp_path)
     assert [t["trial"] for t in resumed] == list(range(6))
     assert resumed[:4] == a  # the finished trials kept, none repeated
     assert all(t["state"] == "COMPLETE" and t["manoeuvre_time_s"] > 7.0 for t in resumed)
+
+
+def _study_trials(sweep):
+    """(complete, running) trials of the study an optimisation is writing."""
+    import optuna
+
+    if not (sweep / "optuna.db").exists():
+        return [], []
+    try:
+        study = optuna.load_study(study_name="optimise_plate",
+                                  storage=f"sqlite:///{sweep / 'optuna.db'}")
+    except KeyError:  # the study not created yet
+        return [], []
+    states = optuna.trial.TrialState
+    return (study.get_trials(states=(states.COMPLETE,)),
+            study.get_trials(states=(states.RUNNING,)))
+
+
+def test_a_killed_optimisation_continues_to_n_trials_without_repeating(tmp_path):
+    """SIGKILL while a batch runs (after two trials finished); the rerun keeps the finished
+    trials, asks the interrupted setups again and completes n_trials."""
+    sweep = tmp_path / "killed"
+    args = [*CORNER_ONLY, "hydra.sweeper.n_trials=8", "hydra.sweeper.n_jobs=2",
+            f"hydra.sweep.dir={sweep}"]
+    proc = subprocess.Popen([sys.executable, "-m", "pipeline.optimise", "-m", *args,
+                             f"store_dir={tmp_path / 'store'}"], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.monotonic() + 600
+    while time.monotonic() < deadline and proc.poll() is None:
+        complete, running = _study_trials(sweep)
+        if len(complete) >= 2 and running:
+            break
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert len(complete) >= 2 and running, "the optimisation ended before it could be killed"
+    optimise(args, tmp_path)
+    rows = {t["trial"]: t for t in trials(sweep)}
+    done = [t for t in rows.values() if t["state"] == "COMPLETE"]
+    assert len(done) == 8  # interrupted trials do not count towards n_trials
+    for trial in complete:  # kept as they were, not run again
+        assert rows[trial.number]["manoeuvre_time_s"] == trial.values[0]
+    finished_params = [t["param.diff.ramp_angle_drive_deg"] for t in done]
+    assert len(set(finished_params)) == len(finished_params)
+    for trial in running:  # failed as interrupted, its setup asked again
+        assert rows[trial.number]["state"] == "FAIL"
+        assert rows[trial.number]["error"].startswith("trial: interrupted")
+        assert trial.params["diff.ramp_angle_drive_deg"] in finished_params
 
 
 def test_the_optimiser_finds_the_grids_optimum(tmp_path):

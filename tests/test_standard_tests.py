@@ -12,6 +12,7 @@ from helpers import inputs
 from lsd_core.differential import clutch_actuator_torque_nm, clutch_torque_command_nm
 from lsd_core.differentials.torsen import TorsenParams
 from lsd_core.params import ParameterError
+from lsd_core.simulate import SUMMARY_NUMBERS, summary_numbers
 from lsd_core.tyre import mf_forces, mounted_tyre_forces, road_tyre_forces
 from lsd_core.units import GRAVITY_MPS2
 
@@ -225,3 +226,23 @@ def test_bad_inputs_of_the_new_tests_are_one_line(overrides, key):
     with pytest.raises(ParameterError) as err:
         inputs("diff=open", *overrides).simulate()
     assert str(err.value).startswith(key) and "\n" not in str(err.value)
+
+
+def test_each_manoeuvre_sets_the_numbers_it_declares(split_mu, liftoffs):
+    """What summary_numbers declares (the optimiser checks objectives against it before any
+    trial) is what a finished run of each manoeuvre sets: a number there, NaN elsewhere."""
+    runs = {"corner": inputs("diff=open", "manoeuvre.speed_mps=15"),
+            "skidpan": inputs("diff=open", "manoeuvre=skidpan"),
+            "steady_circle": inputs("diff=open", "manoeuvre=steady_circle")}
+    results = {kind: run.simulate() for kind, run in runs.items()}
+    results |= {"split_mu": split_mu["open"], "liftoff": liftoffs["open"]}
+    runs |= {"split_mu": inputs("diff=open", "manoeuvre=split_mu"),
+             "liftoff": inputs("diff=open", "manoeuvre=liftoff",
+                               "manoeuvre.initial_lateral_acceleration_mps2=12")}
+    for kind, result in results.items():
+        assert result.summary.status == "ok", kind
+        declared = set(summary_numbers(runs[kind].manoeuvre))
+        finite = {n for n in SUMMARY_NUMBERS if math.isfinite(getattr(result.summary, n))}
+        assert finite == declared, kind
+    assert "manoeuvre_time_s" not in summary_numbers(runs["liftoff"].manoeuvre)
+    assert "liftoff_yaw_rate_ratio" not in summary_numbers(runs["corner"].manoeuvre)

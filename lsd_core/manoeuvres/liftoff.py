@@ -44,6 +44,9 @@ class LiftoffManoeuvre(Manoeuvre):
 
     kind: ClassVar[str] = "liftoff"
     start_speed_key: ClassVar[str] = "manoeuvre.initial_lateral_acceleration_mps2"
+    measured: ClassVar[tuple[str, ...]] = (
+        "initial_lateral_acceleration_mps2", "liftoff_yaw_rate_ratio",
+        "liftoff_sideslip_change_rad", "liftoff_path_deviation_m")
     lowest_gear: ClassVar[int] = 1  # ISO 9816: the lowest gear possible, but not first
 
     def __post_init__(self) -> None:

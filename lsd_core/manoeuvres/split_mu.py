@@ -37,6 +37,7 @@ class SplitMuManoeuvre(Manoeuvre):
 
     kind: ClassVar[str] = "split_mu"
     start_speed_key: ClassVar[str] = "manoeuvre.initial_speed_mps"
+    measured: ClassVar[tuple[str, ...]] = ("max_steer_correction_rad", "max_yaw_rate_radps")
 
     def __post_init__(self) -> None:
         # upper bounds: test-track sizes and durations; the low side no grippier than the high

@@ -30,6 +30,7 @@ class SteadyCircleManoeuvre(SkidpanManoeuvre):
     linear_range_mps2: tuple[float, float]
 
     kind: ClassVar[str] = "steady_circle"
+    measured: ClassVar[tuple[str, ...]] = ("understeer_gradient_degpg",)
 
     def __post_init__(self) -> None:
         super().__post_init__()
