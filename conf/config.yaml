@@ -16,6 +16,7 @@ defaults:
   - override hydra/sweeper: covering   # validates a covering subset (pipeline/sweeper.py)
   - override hydra/launcher: study     # one composition per structure (pipeline/launcher.py)
   - override hydra/help: lsd_study     # python run.py --help (pipeline/cli.py)
+  - override hydra/callbacks: sweep_summary  # summary.parquet at a sweep end (pipeline/jobs.py)
   - _self_
 
 # Result store shared by all runs (content-addressed by run id); point it at shared storage

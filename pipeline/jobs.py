@@ -216,16 +216,12 @@ class SweepSummary(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         cli.refuse_missing_scheduler(config)
-        if config.get("optimise") is not None:
-            return  # a study of setups (pipeline.optimise) keeps its own records
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         sweep_dir.mkdir(parents=True, exist_ok=True)
         storage.write_atomic(sweep_dir / JOBS_TOTAL,
                              lambda tmp: Path(tmp).write_text(f"{count_jobs(config)}\n"))
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-        if config.get("optimise") is not None:
-            return
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         table = aggregate.write_sweep_summary(sweep_dir)
         failed = failed_jobs(table.to_pylist())

@@ -194,6 +194,7 @@ class OptunaStudySweeperBase(Sweeper):
         import optuna
 
         assert self.config is not None
+        cli.refuse_missing_scheduler(self.config)
         # a sweep on the command line (diff.preload_n='interval(0, 5000)') joins the space
         swept = {o.key_or_group: o.input_line.split("=", 1)[1]
                  for o in map(parse_override, arguments) if o.is_sweep_override()}
@@ -202,6 +203,7 @@ class OptunaStudySweeperBase(Sweeper):
             space = checked_space(self.config, {**self.params, **swept})
             directions = checked_objectives(self.config)
             chosen = sampler(self.sampler_spec)
+            references = reference_configs(self.config, arguments)
         except OptimiseError as err:
             print(f"error: {err}", file=sys.stderr)
             raise SystemExit(2) from None
@@ -219,6 +221,7 @@ class OptunaStudySweeperBase(Sweeper):
             study.enqueue_trial({key: OmegaConf.select(self.config, key) for key in space},
                                 skip_if_exists=True)
         metrics = list(directions)
+        write_references(references, list(space), metrics, sweep_dir)
         while (done := _finished(study)) < self.n_trials:
             trials = [study.ask(space) for _ in range(min(self.n_jobs, self.n_trials - done))]
             batch = [[*arguments, *(f"{key}={_text(value)}" for key, value in t.params.items())]
@@ -272,6 +275,49 @@ def _fail_interrupted(study: Any) -> None:
         study.enqueue_trial(trial.params)
 
 
+def _record(params: dict[str, Any], objectives: dict[str, float], run_ids: dict[str, str],
+            errors: dict[str, str]) -> dict[str, Any]:
+    """The columns a trial and a reference setup share: ``param.<key>`` (NaN where the setup
+    has no such key), the objectives, ``run_id.<manoeuvre>`` and the errors."""
+    return {**{f"param.{k}": math.nan if v is None else float(v) for k, v in params.items()},
+            **objectives, **{f"run_id.{k}": v for k, v in run_ids.items()},
+            "error": "; ".join(f"{k}: {v}" for k, v in errors.items())}
+
+
+def reference_configs(config: DictConfig, arguments: Sequence[str]
+                      ) -> dict[str, tuple[list[str], DictConfig]]:
+    """The setups of ``optimise.references`` (by default the paper's plate, VC and VCP), each
+    its overrides onto the study's composed config and that config; OptimiseError naming the
+    entry for one that does not compose."""
+    from hydra import compose
+
+    setups = {}
+    for name, entry in (config.optimise.get("references") or {}).items():
+        overrides = [str(o) for o in entry]
+        try:
+            setups[str(name)] = overrides, compose(config_name="config",
+                                                   overrides=[*arguments, *overrides])
+        except INPUT_ERRORS as err:
+            raise OptimiseError(f"optimise.references.{name}={overrides}: "
+                                f"{str(err).splitlines()[0]}") from None
+    return setups
+
+
+def write_references(setups: dict[str, tuple[list[str], DictConfig]], keys: Sequence[str],
+                     metrics: Sequence[str], sweep_dir: Path) -> None:
+    """``references.parquet``: each reference setup evaluated as a trial is, one row each
+    (stored runs: cache hits when the study resumes)."""
+    rows = []
+    for name, (overrides, cfg) in setups.items():
+        result = evaluate(cfg)
+        rows.append({"reference": name, "overrides": " ".join(overrides),
+                     **_record({k: OmegaConf.select(cfg, k, default=None) for k in keys},
+                               {m: result["objectives"][m] for m in metrics},
+                               result["run_ids"], result["errors"])})
+    if rows:
+        storage.write_table(storage.table_from_rows(rows), sweep_dir / storage.REFERENCES)
+
+
 def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
     """``trials.parquet`` (one row per trial: number, state, parameters, objectives, run ids)
     and ``optimization_results.yaml`` (the sampler, directions and the Pareto front)."""
@@ -281,10 +327,8 @@ def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
         errors = ({"trial": INTERRUPTED} if trial.number in interrupted
                   else trial.user_attrs.get("errors", {}))
         rows.append({"trial": trial.number, "state": trial.state.name,
-                     **{f"param.{k}": float(v) for k, v in trial.params.items()},
-                     **dict(zip(metrics, values, strict=True)),
-                     **{f"run_id.{k}": v for k, v in trial.user_attrs.get("run_ids", {}).items()},
-                     "error": "; ".join(f"{k}: {v}" for k, v in errors.items())})
+                     **_record(trial.params, dict(zip(metrics, values, strict=True)),
+                               trial.user_attrs.get("run_ids", {}), errors)})
     storage.write_table(storage.table_from_rows(rows), sweep_dir / storage.TRIALS)
     front = [{"trial": t.number, "params": dict(t.params),
               "values": dict(zip(metrics, t.values, strict=True))} for t in study.best_trials]
@@ -294,7 +338,7 @@ def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
     storage.write_bytes(sweep_dir / storage.RESULTS, text.encode())
 
 
-@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
+@hydra.main(config_path="../conf", config_name="optimise", version_base="1.3")
 def main(cfg: DictConfig) -> dict[str, Any]:
     return evaluate(cfg)
 
@@ -303,7 +347,5 @@ if __name__ == "__main__":
     schema.register()
     cli.register()  # the help template's listing of conf/
     plugins.use()  # the project's sweeper and launcher for Hydra's plugin scan
-    # the study's sweeper whatever conf/config.yaml chooses (a command-line choice wins)
-    sys.argv.append("hydra/sweeper=optuna_study")
     cli.refuse_unrunnable(sys.argv[1:])
     main()

@@ -1,9 +1,9 @@
 """The report's section on a setup optimisation (pipeline.optimise), from its stored study only:
-the trade-off fronts, the best setups beside the configured one, and which parameters matter.
+the trade-off fronts, the best setups beside the paper's, and which parameters matter.
 
 A study folder holds ``trials.parquet`` (one row per trial: ``param.<key>`` columns, one column
-per objective, the run ids) and ``optuna.db``; trial 0 is the configured setup (the paper's,
-for the plate, VC and VCP presets).
+per objective, the run ids), ``optuna.db`` and ``references.parquet`` (the paper's plate, VC
+and VCP setups on the same manoeuvres); trial 0 is the configured setup.
 """
 
 from __future__ import annotations
@@ -25,13 +25,36 @@ TIME, LIMIT, STABILITY, WORK = ("manoeuvre_time_s", "lateral_acceleration_limit_
                                 "liftoff_yaw_rate_ratio", "tyre_work_total_j")
 
 
-def load(directory: Path) -> tuple[pd.DataFrame, dict] | None:
-    """The trials and the results file of a study folder, or None if it is not one."""
+def load(directory: Path) -> tuple[pd.DataFrame, dict, pd.DataFrame] | None:
+    """The trials, the results file and the reference setups (none for a study without
+    them) of a study folder, or None if it is not one."""
     if not (directory / storage.TRIALS).is_file():
         return None
     trials = storage.read_table(directory / storage.TRIALS).to_pandas()
     results = yaml.safe_load((directory / storage.RESULTS).read_text())
-    return trials, results
+    references = (storage.read_table(directory / storage.REFERENCES).to_pandas()
+                  if (directory / storage.REFERENCES).is_file() else pd.DataFrame())
+    return trials, results, references
+
+
+def setups_shown(done: pd.DataFrame, front: set[int], references: pd.DataFrame
+                 ) -> pd.DataFrame:
+    """The reference setups (the paper's), the configured one (trial 0) and the quickest of
+    the Pareto front, each labelled; trial 0 is named with the reference it equals (same
+    runs) rather than shown twice."""
+    run_ids = [c for c in done.columns if c.startswith("run_id.")]
+    refs = references.assign(setup=references.get("reference", pd.Series(dtype=str))
+                             + " (paper)")
+    trial0 = done[done["trial"] == 0]
+    if not trial0.empty and not refs.empty:
+        same = (refs[run_ids] == trial0[run_ids].iloc[0]).all(axis=1)
+        refs.loc[same, "setup"] += ", trial 0"
+        if same.any():
+            trial0 = trial0.iloc[0:0]
+    best = done[done["trial"].isin(front)].sort_values(TIME).head(BEST_SHOWN)
+    trials = pd.concat([trial0.assign(setup="trial 0 (configured)"),
+                        best.assign(setup=[f"trial {n}" for n in best["trial"]])])
+    return pd.concat([refs, trials.drop_duplicates("trial")], ignore_index=True)
 
 
 def importances(directory: Path, results: dict) -> pd.DataFrame:
@@ -57,7 +80,7 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
     loaded = load(directory)
     if loaded is None:
         return None
-    trials, results = loaded
+    trials, results, references = loaded
     done = trials[trials["state"] == "COMPLETE"]
     params = [c for c in trials.columns if c.startswith("param.")]
     front = {t["trial"] for t in results["pareto_front"]}
@@ -75,15 +98,18 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
                    s=40, lw=0.9, label="Pareto front (all objectives)")
         ax.scatter(configured[other], configured[TIME], marker="*", s=160, color="black",
                    label="configured setup (trial 0)")
+        placed = references if other in references else references.iloc[0:0]
+        for (_, ref), marker in zip(placed.iterrows(), "DsP^v", strict=False):
+            ax.scatter(ref[other], ref[TIME], marker=marker, s=46, facecolors="none",
+                       edgecolors="black", lw=1.0, label=f"{ref['reference']} (paper)")
         ax.set(xlabel=other, ylabel=f"{TIME} (corner)")
         ax.legend(fontsize=7)
     if colour is not None:
         fig.colorbar(points, ax=axes[0].tolist(), label=f"{STABILITY} (lift-off; > 1: tuck-in)")
     fig.suptitle(f"Setup optimisation {results['name']}: {len(done)} trials")
     paths = _save(fig, study, out, name)
-    best = done[done["trial"].isin(front)].sort_values(TIME).head(BEST_SHOWN)
-    shown = pd.concat([done[done["trial"] == 0], best]).drop_duplicates("trial")
-    columns = ["trial", *params, *results["objectives"]]
+    shown = setups_shown(done, front, references)
+    columns = ["setup", *params, *results["objectives"]]
     digits = {**dict.fromkeys(params, 1), **dict.fromkeys(results["objectives"], 4)}
     weights = importances(directory, results)
     rows = [[key, *(f"{weights.loc[key, m]:.2f}" for m in weights.columns)]
@@ -92,14 +118,15 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
             f"completed trials of {len(trials)} ({html.escape(str(directory))}); objectives "
             + ", ".join(f"{m} ({d})" for m, d in zip(results["objectives"],
                                                      results["directions"], strict=True))
-            + ". Trial 0 is the configured setup; the others are the quickest of the Pareto "
-            "front.</p>" + _html_table(columns, table_cells(shown[columns], digits))
+            + ". The paper's setups (run on the same manoeuvres; '-' where a parameter is not "
+            "one of theirs), trial 0 (the configured setup) and the quickest of the Pareto "
+            "front:</p>" + _html_table(columns, table_cells(shown[columns], digits))
             + "<p>Which parameters matter (Optuna's importance, per objective):</p>"
             + _html_table(["parameter", *weights.columns], rows)
             + figure_html(out, name, "Manoeuvre time against the tyres' frictional work (a) "
                           "and the skid pan limit (b), each trial coloured by its lift-off "
                           "yaw-rate ratio; red rings: the Pareto front over all objectives; "
-                          "star: the configured setup."))
+                          "star: the configured setup; open markers: the paper's setups."))
     return Section([*paths], text)
 
 

@@ -38,7 +38,8 @@ from lsd_core.simulate import SimulationResult, Summary
 TIMESERIES, RESULT, PROVENANCE = "timeseries.parquet", "result.parquet", "provenance.json"
 SUMMARY = "summary.parquet"
 #: The files of a setup optimisation's sweep folder (pipeline.optimise).
-STUDY_DB, TRIALS, RESULTS = "optuna.db", "trials.parquet", "optimization_results.yaml"
+STUDY_DB, TRIALS, RESULTS, REFERENCES = ("optuna.db", "trials.parquet",
+                                       "optimization_results.yaml", "references.parquet")
 #: Hex digits of a run id (its directory name in the store; pipeline.identity makes them).
 RUN_ID_LENGTH = 16
 #: Units of the named columns (channels and summary numbers); other columns (swept overrides)

@@ -141,6 +141,13 @@ def test_the_optimiser_finds_the_grids_optimum(tmp_path):
     assert {t["run_id.corner"] for t in trials(study)} <= stored
     # trial 0 is the configured setup (conf/diff/plate.yaml), as run.py's job for it
     assert trials(study)[0]["param.diff.ramp_angle_drive_deg"] == 45.0
+    # the paper's setups on the same manoeuvre: the plate's runs are trial 0's
+    refs = {r["reference"]: r for r in pq.read_table(study / "references.parquet").to_pylist()}
+    assert list(refs) == ["plate", "vc", "vcp"]
+    assert refs["plate"]["run_id.corner"] == trials(study)[0]["run_id.corner"]
+    assert refs["vcp"]["manoeuvre_time_s"] > 7.0 and refs["vc"]["error"] == ""
+    assert refs["vc"]["param.diff.ramp_angle_drive_deg"] != refs["vc"][
+        "param.diff.ramp_angle_drive_deg"]  # NaN: not a VC parameter
     # the report's section, from the stored study only
     from pipeline import report
 
@@ -148,3 +155,4 @@ def test_the_optimiser_finds_the_grids_optimum(tmp_path):
     page = (tmp_path / "report" / "report.html").read_text()
     assert "optimise_0.png" in written and "Setup optimisation: optimise_plate" in page
     assert "diff.ramp_angle_drive_deg" in page and "alt='optimise_0'" in page
+    assert "plate (paper), trial 0" in page and "vcp (paper)" in page

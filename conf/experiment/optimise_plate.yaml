@@ -17,6 +17,12 @@ optimise:
     lateral_acceleration_limit_mps2: {manoeuvre: skidpan, direction: maximize}
     liftoff_yaw_rate_ratio: {manoeuvre: liftoff, direction: minimize}   # > 1: tuck-in
     tyre_work_total_j: {manoeuvre: corner, direction: minimize}
+  # The setups the best are shown beside, run once per study on the same manoeuvres: the
+  # paper's plate, VC and VCP differentials (conf/diff), as overrides onto the composed config.
+  references:
+    plate: [diff=plate]
+    vc: [diff=vc]
+    vcp: [diff=vcp]
 
 hydra:
   sweep:

@@ -1,5 +1,5 @@
 # @package hydra
-# Where runs and sweeps go, and the end-of-sweep summary.
+# Where runs and sweeps go.
 run:
   dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S}
 sweep:
@@ -7,6 +7,3 @@ sweep:
   subdir: ${hydra.job.num}
 job:
   chdir: false
-callbacks:
-  sweep_summary:
-    _target_: pipeline.jobs.SweepSummary
