@@ -67,6 +67,15 @@ def refuse_unrunnable(argv: list[str]) -> None:
         sys.exit(2)
 
 
+def refuse_optimisation(config: DictConfig) -> None:
+    """One line and exit status 2 for a setup optimisation preset (a config with an
+    ``optimise`` node) swept by ``run.py``, whose sweeper cannot sample its search space."""
+    if config.get("optimise") is not None:
+        print("error: this config has an optimise node (a setup optimisation preset); run it "
+              "with python -m pipeline.optimise -m, not python run.py -m", file=sys.stderr)
+        sys.exit(2)
+
+
 def refuse_missing_scheduler(config: DictConfig) -> None:
     """One line and exit status 1 before any job if the chosen launcher needs Slurm and this
     machine has none (no ``sbatch`` on the PATH)."""

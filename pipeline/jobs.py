@@ -215,6 +215,7 @@ class SweepSummary(Callback):
     if any job failed, lists them on stderr and ends the process with exit status 1."""
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        cli.refuse_optimisation(config)
         cli.refuse_missing_scheduler(config)
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         sweep_dir.mkdir(parents=True, exist_ok=True)

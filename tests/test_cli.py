@@ -42,3 +42,13 @@ def test_a_slurm_launcher_without_slurm_is_one_line_before_any_job(tmp_path, lau
         f"error: hydra/launcher={launcher} submits to Slurm, and this machine has none (no "
         "sbatch on the PATH): run on the cluster's login node, or drop the option to run here"]
     assert not (tmp_path / "s" / "0").exists()
+
+
+def test_an_optimisation_preset_swept_by_run_py_is_one_line(tmp_path):
+    done = run(["-m", "+experiment=optimise_plate", f"hydra.sweep.dir={tmp_path / 's'}"],
+               tmp_path, check=False)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        "error: this config has an optimise node (a setup optimisation preset); run it with "
+        "python -m pipeline.optimise -m, not python run.py -m"]
+    assert not (tmp_path / "s" / "0").exists()
