@@ -40,6 +40,11 @@ from pipeline.jobs import INPUT_ERRORS, stored_run
 from pipeline.sweeper import parse_override
 
 DIRECTIONS = ("minimize", "maximize")
+#: NSGA-II's crossovers (Optuna's classes): simulated binary crossover, the operator of Deb et
+#: al. (2002), makes new values between and around the parents'; uniform crossover (Optuna's
+#: default) only swaps them, so more children repeat a parent's setup (optimise_plate, 200
+#: trials: 16 repeats against 8; a repeat's runs are cache hits).
+CROSSOVERS = {"sbx": "SBXCrossover", "uniform": "UniformCrossover"}
 
 
 class OptimiseError(ValueError):
@@ -162,8 +167,13 @@ def sampler(spec: DictConfig, resumed_after: int = 0) -> Any:
 
     name, seed = spec.get("name", "nsga2"), spec.get("seed", 0) + resumed_after
     if name == "nsga2":
-        return optuna.samplers.NSGAIISampler(seed=seed,
-                                             population_size=spec.get("population_size", 20))
+        crossover = spec.get("crossover", "sbx")
+        if crossover not in CROSSOVERS:
+            raise OptimiseError(f"hydra.sweeper.sampler.crossover={crossover}: must be one of "
+                                + ", ".join(CROSSOVERS))
+        return optuna.samplers.NSGAIISampler(
+            seed=seed, population_size=spec.get("population_size", 20),
+            crossover=getattr(optuna.samplers.nsgaii, CROSSOVERS[crossover])())
     if name == "tpe":
         return optuna.samplers.TPESampler(seed=seed)
     raise OptimiseError(f"hydra.sweeper.sampler.name={name}: must be nsga2 or tpe")

@@ -47,6 +47,8 @@ def test_bad_search_space_or_objective_is_one_line_before_any_trial(tmp_path):
         ("optimise.objectives.liftoff_yaw_rate_ratio.manoeuvre=corner",
          "error: optimise.objectives.liftoff_yaw_rate_ratio.manoeuvre=corner: that manoeuvre "
          "does not produce liftoff_yaw_rate_ratio; it gives peak_lateral_acceleration_mps2"),
+        ("hydra.sweeper.sampler.crossover=bogus",
+         "error: hydra.sweeper.sampler.crossover=bogus: must be one of sbx, uniform"),
     ]
     for k, (override, message) in enumerate(cases):
         sweep = tmp_path / f"s{k}"

@@ -10,5 +10,7 @@ sampler:
   name: nsga2         # NSGA-II (several objectives; Deb et al. 2002) or tpe
   seed: 1             # fixed: the same seed gives the same trials
   population_size: 20 # NSGA-II generation size
+  crossover: sbx      # NSGA-II: sbx (simulated binary, Deb et al. 2002) or uniform (twice
+                      # the repeated setups: pipeline/optimise.py)
 params: {}            # search space: key: interval(a, b) | int(interval(a, b)) | choice(...);
                       # null drops a key a preset inherited; a sweep on the command line adds one
