@@ -4,7 +4,8 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run results standard test verify notebook clean
+.PHONY: run paper-characteristics paper-table1 paper-skidpan results standard test verify \
+	notebook clean
 
 # The project, editable, with the test tools and Hydra's parallel launchers (its own Hydra
 # plugins come with it: pipeline/plugins).
@@ -14,17 +15,29 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,parallel]'
 	touch $(STAMP)
 
-STUDY := outputs/paper
+STUDY ?= outputs/paper
+# Extra overrides for the study's two sweeps, e.g. SWEEP_ARGS=store_dir=/scratch/lsd-store
+SWEEP_ARGS ?=
 
-# The paper study: differential characteristics, Table 1's 15 corner runs, the 5 skid pan
-# runs, then the report from what is stored. A run that fails (e.g. a speed the car cannot
-# hold) is a result: it is listed and the study goes on ("-"), and the report marks the gap.
+# The paper study: differential characteristics, Table 1's 15 corner runs and the 5 skid pan
+# runs, three independent steps run at once (their single-threaded start-ups overlap on the
+# cores; each step's output kept together), then the report from what is stored. A run that
+# fails (e.g. a speed the car cannot hold) is a result: it is listed and the study goes on
+# ("-"), and the report marks the gap.
 run: $(STAMP)  ## the main job: the paper study and its report
-	$(BIN)/python -m pipeline.characteristics --out $(STUDY)/characteristics
-	-$(BIN)/python run.py -m +experiment=table1 hydra.sweep.dir=$(STUDY)/table1
-	-$(BIN)/python run.py -m +experiment=skidpan hydra.sweep.dir=$(STUDY)/skidpan
+	$(MAKE) --no-print-directory --output-sync=target -j3 paper-characteristics paper-table1 \
+		paper-skidpan
 	$(BIN)/python -m pipeline.report $(STUDY)/characteristics $(STUDY)/table1 \
 		$(STUDY)/skidpan --out $(STUDY)/report
+
+paper-characteristics: $(STAMP)
+	$(BIN)/python -m pipeline.characteristics --out $(STUDY)/characteristics
+
+paper-table1: $(STAMP)
+	-$(BIN)/python run.py -m +experiment=table1 hydra.sweep.dir=$(STUDY)/table1 $(SWEEP_ARGS)
+
+paper-skidpan: $(STAMP)
+	-$(BIN)/python run.py -m +experiment=skidpan hydra.sweep.dir=$(STUDY)/skidpan $(SWEEP_ARGS)
 
 results: run  ## the paper study, then the README's figures into docs/results/
 	mkdir -p docs/results

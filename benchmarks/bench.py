@@ -3,8 +3,9 @@
 1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up;
 2. whole process: ``python run.py`` for that run, cold, split into import, composition,
    simulation and storage;
-3. sweeps: the paper study (table1 + skidpan + report) from a cold store with the project's
-   launcher (pipeline/launcher.py) and Hydra's basic one, a 40-run sweep with the project's
+3. sweeps: the paper study (``make run``: characteristics, table1 and skidpan at once, then
+   the report) from a cold store with the project's launcher (pipeline/launcher.py) and
+   Hydra's basic one, a 40-run sweep with the project's
    launcher at n_jobs 1 and 2 and with joblib at 2, and a 100-run sweep;
 4. scale: a 1,000-run design-of-experiments sweep (plate drive ramp angle x preload x speed)
    with the project's launcher at n_jobs 2, its aggregation and report, and the 200-trial
@@ -143,15 +144,12 @@ def sweep(args: list[str], tmp: Path, name: str) -> tuple[float, int, float, flo
 
 
 def paper_study(tmp: Path, name: str, launcher: list[str]) -> float:
-    """``make run`` by hand into an empty store: characteristics, both sweeps, the report."""
+    """``make run`` into an empty store (the characteristics and both sweeps at once, then
+    the report), with the launcher overrides ``launcher``."""
+    out = tmp / name
+    sweep_args = " ".join([f"store_dir={out / 'store'}", *launcher])
     start = time.perf_counter()
-    store, out = f"store_dir={tmp / name / 'store'}", tmp / name
-    timed([PY, "-m", "pipeline.characteristics", "--out", str(out / "chars")])
-    for preset in ("table1", "skidpan"):
-        timed([PY, "run.py", "-m", f"+experiment={preset}", *launcher, store,
-               f"hydra.sweep.dir={out / preset}"])
-    timed([PY, "-m", "pipeline.report", str(out / "chars"), str(out / "table1"),
-           str(out / "skidpan"), "--out", str(out / "report")])
+    timed(["make", "--no-print-directory", "run", f"STUDY={out}", f"SWEEP_ARGS={sweep_args}"])
     return time.perf_counter() - start
 
 

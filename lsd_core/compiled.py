@@ -39,3 +39,15 @@ jit = njit(cache=True, error_model="numpy")
 #: For small helpers that take the large coefficient tuple: inlined by numba into the caller,
 #: so the tuple is not copied at each call.
 jit_inline = njit(cache=True, error_model="numpy", inline="always")
+
+
+@jit
+def _ready() -> bool:
+    return True
+
+
+def load_compiler() -> None:
+    """Load numba's compiler registries now, not at the process's first compiled call (which
+    does: about 0.6 s, scipy.linalg with them), e.g. before forking workers that would each
+    load them."""
+    _ready()

@@ -170,6 +170,18 @@ def compose_config(*overrides: str, return_hydra_config: bool = False) -> DictCo
                        return_hydra_config=return_hydra_config)
 
 
+def compose_group(group: str, option: str, *overrides: str) -> DictConfig:
+    """The ``group`` node of the composition with ``group=option`` and ``overrides`` (of that
+    group's keys), composed alone: the option with its defaults list and its schema, none of
+    the rest, at a third of a full composition's cost (tests/test_config.py checks that it
+    equals the full composition's node)."""
+    schema.register()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose(config_name=None, overrides=[
+            f"+schema/{group}@{group}={group}", f"+{group}={option}", *overrides])[group]
+
+
 def compose_inputs(*overrides: str) -> RunInputs:
     """:func:`build_inputs` of :func:`compose_config`."""
     return build_inputs(compose_config(*overrides))

@@ -1,7 +1,7 @@
 """Differential characteristics as stored results (the report's Figs. 2-4 read them).
 
-``python -m pipeline.characteristics --out DIR [OVERRIDES]`` composes ``conf/`` once per
-``diff`` option and writes into DIR:
+``python -m pipeline.characteristics --out DIR [diff.* OVERRIDES]`` composes each ``diff``
+option of ``conf/`` (with its schema, as a study's composition has it) and writes into DIR:
 
 - ``locking_tables.parquet``: each model's locking-torque look-up table, the very table the
   simulation interpolates (diff, t_d_nm, omega_d_radps, t_lock_nm); the locked differential
@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -24,17 +25,21 @@ import pyarrow as pa
 from lsd_core.differential import Differential
 from lsd_core.differentials import KINDS
 from pipeline import storage
-from pipeline.build import compose_config, differential_from_config, plain
+from pipeline.build import compose_group, differential_from_config, plain
 
-LOCKING, FRICTION, VISCOSITY = ("locking_tables.parquet", "plate_friction.parquet",
-                                "vc_viscosity.parquet")
 SHEAR_RATES_1PS = np.logspace(0.0, 5.0, 101)
+
+
+def diff_configs(overrides: tuple[str, ...] = ()) -> dict[str, dict]:
+    """Each ``diff`` option of ``conf/`` as a study's composition has it, with ``overrides``
+    (``diff.*`` keys: a differential's characteristics do not depend on the rest of the car),
+    plain."""
+    return {kind: plain(compose_group("diff", kind, *overrides)) for kind in KINDS}
 
 
 def configured_differentials(overrides: tuple[str, ...] = ()) -> dict[str, Differential]:
     """Each ``diff`` option of ``conf/`` built into a :class:`Differential`."""
-    return {kind: differential_from_config(compose_config(f"diff={kind}", *overrides).diff)
-            for kind in KINDS}
+    return {kind: differential_from_config(cfg) for kind, cfg in diff_configs(overrides).items()}
 
 
 def characteristics_tables(diffs: dict[str, Differential]) -> dict[str, pa.Table]:
@@ -60,13 +65,14 @@ def characteristics_tables(diffs: dict[str, Differential]) -> dict[str, pa.Table
             viscosity.append(pa.table({"diff": [kind] * nu.size,
                                        "shear_rate_1ps": SHEAR_RATES_1PS,
                                        "viscosity_m2ps": nu}))
-    return {LOCKING: pa.concat_tables(locking), FRICTION: pa.concat_tables(friction),
-            VISCOSITY: pa.concat_tables(viscosity)}
+    return {storage.LOCKING: pa.concat_tables(locking),
+            storage.FRICTION: pa.concat_tables(friction),
+            storage.VISCOSITY: pa.concat_tables(viscosity)}
 
 
 def write_characteristics(out_dir: Path, overrides: tuple[str, ...] = ()) -> list[Path]:
     """Evaluate and store the characteristics of every configured differential."""
-    configs = {kind: plain(compose_config(f"diff={kind}", *overrides).diff) for kind in KINDS}
+    configs = diff_configs(overrides)
     diffs = {kind: differential_from_config(cfg) for kind, cfg in configs.items()}
     written = []
     for name, table in characteristics_tables(diffs).items():
@@ -86,6 +92,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", type=Path, default=Path("outputs/characteristics"))
     parser.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. diff.preload_n=0")
     args = parser.parse_args(argv)
+    for override in args.overrides:
+        if not override.lstrip("+~").startswith("diff."):
+            print(f"error: {override}: the characteristics take diff.* overrides only (a "
+                  "differential's do not depend on the rest of the car)", file=sys.stderr)
+            sys.exit(2)
     for path in write_characteristics(args.out, tuple(args.overrides)):
         print(path)
 

@@ -659,6 +659,7 @@ class StudyLauncherBase(Launcher):
         # What exists now (Hydra, the composed configs) lives for the whole sweep: keep it out
         # of the collector's scans (a full scan of it cost a job ~10 ms) and, in forked
         # workers, out of the copy-on-write pages a scan would touch.
+        _share_with_workers()
         gc.collect()
         gc.freeze()
         try:
@@ -679,6 +680,17 @@ class StudyLauncherBase(Launcher):
         finally:
             _SWEEP.clear()
             gc.unfreeze()
+
+
+def _share_with_workers() -> None:
+    """One-time work each job process would repeat, done before the fork so the workers share
+    it: numba's compiler registries (lsd_core.compiled.load_compiler) and pandas, which pyarrow
+    imports at the first table it builds (0.35 s)."""
+    import pandas  # noqa: F401
+
+    from lsd_core.compiled import load_compiler
+
+    load_compiler()
 
 
 @dataclass(frozen=True)

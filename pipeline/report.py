@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from lsd_core.units import RPM_PER_RADPS
-from pipeline import characteristics, storage
+from pipeline import storage
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
 #: The differentials of the paper's study (the columns of its Table 1), in its order.
@@ -97,7 +97,7 @@ def load_study(dirs: list[Path]) -> Study:
     """Read sweep directories and a characteristics directory; verify what is read."""
     frames, gaps, chars = [], [], {}
     for directory in dirs:
-        if (directory / characteristics.LOCKING).is_file():
+        if (directory / storage.LOCKING).is_file():
             chars.update(_load_characteristics(directory, gaps))
             continue
         if (directory / storage.TRIALS).is_file():
@@ -138,8 +138,8 @@ def _load_characteristics(directory: Path, gaps: list[str]) -> dict[str, pd.Data
     try:
         checksums = storage.read_provenance(directory)["sha256"]
         return {name: storage.read_table(directory / name, checksums[name]).to_pandas()
-                for name in (characteristics.LOCKING, characteristics.FRICTION,
-                             characteristics.VISCOSITY)}
+                for name in (storage.LOCKING, storage.FRICTION,
+                             storage.VISCOSITY)}
     except (KeyError, storage.StoreError) as err:
         gaps.append(f"characteristics in {directory}: {err}")
         return {}
@@ -223,7 +223,7 @@ def _characteristics_panels(study: Study, what: str, second: str):
     """Two side-by-side axes and the locking table and ``second`` characteristics table, or
     None for the tables (marked on the figure as a gap) when either is missing."""
     fig, axes = _pyplot().subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    tables = (study.characteristics.get(characteristics.LOCKING),
+    tables = (study.characteristics.get(storage.LOCKING),
               study.characteristics.get(second))
     if any(t is None for t in tables):
         _missing(axes[0], ["characteristics"], study, what)
@@ -234,7 +234,7 @@ def _characteristics_panels(study: Study, what: str, second: str):
 def fig_plate(study: Study, out: Path) -> list[Path]:
     """Fig. 2: (a) normalised plate locking torque vs input torque, (b) normalised mu_p."""
     fig, (ax_a, ax_b), tables = _characteristics_panels(study, "Fig. 2",
-                                                        characteristics.FRICTION)
+                                                        storage.FRICTION)
     if tables is not None:
         table, friction = tables
         plate = table[(table["diff"] == "plate") & (table["t_d_nm"].abs() <= T_D_PLOT_NM)]
@@ -266,7 +266,7 @@ def fig_plate(study: Study, out: Path) -> list[Path]:
 def fig_vc(study: Study, out: Path) -> list[Path]:
     """Fig. 3: (a) normalised VC locking torque vs omega_d, (b) viscosity vs shear rate."""
     fig, (ax_a, ax_b), tables = _characteristics_panels(study, "Fig. 3",
-                                                        characteristics.VISCOSITY)
+                                                        storage.VISCOSITY)
     if tables is not None:
         table, viscosity = tables
         vc = table[(table["diff"] == "vc") & (table["t_d_nm"] == table["t_d_nm"].abs().min())]
@@ -288,7 +288,7 @@ def fig_vcp(study: Study, out: Path) -> list[Path]:
     """Fig. 4b: normalised VCP locking torque against omega_d at several input torques."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
-    table = study.characteristics.get(characteristics.LOCKING)
+    table = study.characteristics.get(storage.LOCKING)
     if table is None:
         _missing(ax, ["characteristics"], study, "Fig. 4")
     else:
@@ -746,6 +746,47 @@ def _html_table(header: list[str], rows: list[list[str]]) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
+#: The paper's figures: (function, its arguments after the study and the folder).
+PAPER_FIGURES: tuple[tuple[Any, tuple], ...] = (
+    (fig_plate, ()), (fig_vc, ()), (fig_vcp, ()), (fig_skidpan, ()), (fig_skidpan_vcp, ()),
+    (fig_corner, (15.0, "fig08")), (fig_saturation, (15.0, "fig09")),
+    (fig_corner, (27.5, "fig10")), (fig_saturation, (27.5, "fig11")))
+_FORKED: dict[str, Any] = {}  # what a forked figure worker draws from (draw_figures)
+
+
+def _draw_forked(k: int) -> tuple[list[Path], list[str], list[str]]:
+    """Figure ``k`` in a forked worker: its files, and the choices and gaps it recorded."""
+    study, out, figures = _FORKED["job"]
+    seen = len(study.choices), len(study.gaps)
+    function, args = figures[k]
+    paths = function(study, out, *args)
+    return paths, study.choices[seen[0]:], study.gaps[seen[1]:]
+
+
+def draw_figures(study: Study, out: Path, figures: tuple[tuple[Any, tuple], ...]) -> list[Path]:
+    """Draw independent figures, in parallel where the platform forks (a worker per core: the
+    drawing is most of a report's time), and record their choices and gaps in ``study`` as
+    drawing them in order would. Each figure's bytes do not depend on where it was drawn."""
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    workers = min(len(figures), os.cpu_count() or 1)
+    if workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [path for function, args in figures for path in function(study, out, *args)]
+    _pyplot()  # loaded once, before the fork
+    _FORKED["job"] = study, out, figures
+    try:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            drawn = list(pool.map(_draw_forked, range(len(figures))))
+    finally:
+        _FORKED.clear()
+    for _, choices, gaps in drawn:
+        study.choices += choices
+        study.gaps += gaps
+    return [path for paths, _, _ in drawn for path in paths]
+
+
 def write_report(dirs: list[Path], out: Path, svg: bool = False) -> list[Path]:
     """Every figure (PNG; SVG too if ``svg``), table and the HTML page (self-contained) from
     the stored results in ``dirs``."""
@@ -755,12 +796,7 @@ def write_report(dirs: list[Path], out: Path, svg: bool = False) -> list[Path]:
     written: list[Path] = []
     tables: dict[str, pd.DataFrame] = {}
     if study.characteristics or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any():
-        written = [*fig_plate(study, out), *fig_vc(study, out), *fig_vcp(study, out),
-                   *fig_skidpan(study, out), *fig_skidpan_vcp(study, out),
-                   *fig_corner(study, out, 15.0, "fig08"),
-                   *fig_saturation(study, out, 15.0, "fig09"),
-                   *fig_corner(study, out, 27.5, "fig10"),
-                   *fig_saturation(study, out, 27.5, "fig11")]
+        written = draw_figures(study, out, PAPER_FIGURES)
         tables = write_tables(study, out)
         written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
                                       "skidpan_limits.csv", "skidpan_limits.md")]

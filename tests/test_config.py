@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from helpers import DEVBOT
+from helpers import DEVBOT, ROOT
 from hydra.errors import ConfigCompositionException
 
 from lsd_core import MagicFormula, ParameterError, TirFileError
@@ -17,8 +17,10 @@ from pipeline import storage
 from pipeline.build import (
     CONF_DIR,
     build_inputs,
+    compose_group,
     compose_inputs,
     differential_from_config,
+    plain,
     tyre_from_config,
 )
 from pipeline.characteristics import configured_differentials, write_characteristics
@@ -132,6 +134,29 @@ def test_every_yaml_value_has_a_rationale():
                         or text.startswith(("kind:", "defaults"))):
                     continue
                 assert "#" in line, f"{path.name}: {line}"
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_diff_composed_alone_is_the_studys_diff(compose_cfg, kind):
+    """compose_group (the characteristics' composition) gives the diff node of the full
+    composition, with its schema and defaults list, also with an override of its keys."""
+    assert plain(compose_group("diff", kind)) == plain(compose_cfg(f"diff={kind}").diff)
+    if kind not in ("locked", "open"):  # no parameters
+        node = plain(compose_cfg(f"diff={kind}").diff)
+        key = next(k for k, v in node.items() if isinstance(v, float) and v != 0.0)
+        value = 0.5 * node[key]
+        assert plain(compose_group("diff", kind, f"diff.{key}={value}")) == plain(
+            compose_cfg(f"diff={kind}", f"diff.{key}={value}").diff)
+
+
+def test_characteristics_refuse_overrides_outside_the_diff(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "pipeline.characteristics", "--out",
+                           str(tmp_path / "c"), "vehicle.mass_kg=900"], cwd=ROOT,
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and done.stderr.strip().splitlines() == [
+        "error: vehicle.mass_kg=900: the characteristics take diff.* overrides only (a "
+        "differential's do not depend on the rest of the car)"]
+    assert not (tmp_path / "c").exists()
 
 
 def test_characteristics_stored_as_the_simulation_tables(tmp_path):
