@@ -763,15 +763,17 @@ def _draw_forked(k: int) -> tuple[list[Path], list[str], list[str]]:
     return paths, study.choices[seen[0]:], study.gaps[seen[1]:]
 
 
-def draw_figures(study: Study, out: Path, figures: tuple[tuple[Any, tuple], ...]) -> list[Path]:
-    """Draw independent figures, in parallel where the platform forks (a worker per core: the
-    drawing is most of a report's time), and record their choices and gaps in ``study`` as
-    drawing them in order would. Each figure's bytes do not depend on where it was drawn."""
+def draw_figures(study: Study, out: Path, figures: tuple[tuple[Any, tuple], ...],
+                 workers: int | None = None) -> list[Path]:
+    """Draw independent figures, in parallel where the platform forks (``workers``, by default
+    one per core: the drawing is most of a report's time), and record their choices and gaps
+    in ``study`` as drawing them in order would. Each figure's bytes do not depend on where it
+    was drawn."""
     import multiprocessing
     import os
     from concurrent.futures import ProcessPoolExecutor
 
-    workers = min(len(figures), os.cpu_count() or 1)
+    workers = min(len(figures), workers or os.cpu_count() or 1)
     if workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
         return [path for function, args in figures for path in function(study, out, *args)]
     _pyplot()  # loaded once, before the fork
@@ -787,16 +789,18 @@ def draw_figures(study: Study, out: Path, figures: tuple[tuple[Any, tuple], ...]
     return [path for paths, _, _ in drawn for path in paths]
 
 
-def write_report(dirs: list[Path], out: Path, svg: bool = False) -> list[Path]:
+def write_report(dirs: list[Path], out: Path, svg: bool = False,
+                 figure_workers: int | None = None) -> list[Path]:
     """Every figure (PNG; SVG too if ``svg``), table and the HTML page (self-contained) from
-    the stored results in ``dirs``."""
+    the stored results in ``dirs``; the paper's figures drawn by ``figure_workers`` processes
+    (one per core by default; 1: in this one)."""
     out.mkdir(parents=True, exist_ok=True)
     study = load_study(dirs)
     study.figure_formats = ("png", "svg") if svg else ("png",)
     written: list[Path] = []
     tables: dict[str, pd.DataFrame] = {}
     if study.characteristics or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any():
-        written = draw_figures(study, out, PAPER_FIGURES)
+        written = draw_figures(study, out, PAPER_FIGURES, figure_workers)
         tables = write_tables(study, out)
         written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
                                       "skidpan_limits.csv", "skidpan_limits.md")]

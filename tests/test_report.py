@@ -47,8 +47,9 @@ def dirs(tmp):
 
 
 def test_report_writes_everything_and_is_byte_identical(study):
+    """Twice the same bytes, whether the figures are drawn in forked workers or here."""
     first = report.write_report(dirs(study), study / "report_a", svg=True)
-    second = report.write_report(dirs(study), study / "report_b", svg=True)
+    second = report.write_report(dirs(study), study / "report_b", svg=True, figure_workers=1)
     names = {p.name for p in first}
     for fig in FIGURES:
         assert {f"{fig}.png", f"{fig}.svg"} <= names
@@ -89,7 +90,7 @@ def test_every_figure_has_data_for_every_present_differential(study, monkeypatch
         figures[name] = fig
         return []
     monkeypatch.setattr(report, "_save", keep)
-    report.write_report(dirs(study), study / "report_figs")
+    report.write_report(dirs(study), study / "report_figs", figure_workers=1)  # kept here
     for name in ("fig06", "fig08", "fig10"):
         for ax in figures[name].axes:
             labels = {line.get_label() for line in ax.get_lines()}
