@@ -8,8 +8,11 @@ one of those runs each). The sweeper (:class:`OptunaStudySweeperBase`, plugin
 ``hydra/sweeper=optuna_study``) asks Optuna for ``hydra.sweeper.n_jobs`` trials at a time,
 launches them through the configured launcher and tells Optuna the objectives (a failed run
 fails its trial). The study lives in SQLite under the sweep folder (``optuna.db``), so an
-interrupted optimisation continues from its finished trials; at the end the sweep folder gets
-``trials.parquet`` (one row per trial) and ``optimization_results.yaml`` (the Pareto front).
+interrupted optimisation continues from its finished trials. Before the trials, the setups of
+``optimise.references`` (the paper's plate, VC and VCP) are evaluated the same way into
+``references.parquet``; at the end the sweep folder gets ``trials.parquet`` (one row per
+trial) and ``optimization_results.yaml`` (the Pareto front). The app's primary config is
+``conf/optimise.yaml``.
 
 Optuna (ask-and-tell, current releases) is used directly: Hydra's own Optuna sweeper pins
 optuna < 3, which cannot keep a study in SQLite beside SQLAlchemy 2.
