@@ -656,10 +656,10 @@ class StudyLauncherBase(Launcher):
         _SWEEP.update(context=self.hydra_context, task=self.task_function, cache=cache,
                       jobs=job_overrides, first=initial_job_idx, master=master)
         n_jobs = len(job_overrides)
+        _share_with_workers()
         # What exists now (Hydra, the composed configs) lives for the whole sweep: keep it out
         # of the collector's scans (a full scan of it cost a job ~10 ms) and, in forked
         # workers, out of the copy-on-write pages a scan would touch.
-        _share_with_workers()
         gc.collect()
         gc.freeze()
         try:

@@ -21,9 +21,10 @@ import base64
 import html
 import math
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -746,11 +747,19 @@ def _html_table(header: list[str], rows: list[list[str]]) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
-#: The paper's figures: (function, its arguments after the study and the folder).
-PAPER_FIGURES: tuple[tuple[Any, tuple], ...] = (
-    (fig_plate, ()), (fig_vc, ()), (fig_vcp, ()), (fig_skidpan, ()), (fig_skidpan_vcp, ()),
-    (fig_corner, (15.0, "fig08")), (fig_saturation, (15.0, "fig09")),
-    (fig_corner, (27.5, "fig10")), (fig_saturation, (27.5, "fig11")))
+class Figure(NamedTuple):
+    """A figure to draw: ``draw(study, out, *args)`` writes it and returns its files."""
+
+    draw: Callable[..., list[Path]]
+    args: tuple = ()
+
+
+#: The paper's figures.
+PAPER_FIGURES = (
+    Figure(fig_plate), Figure(fig_vc), Figure(fig_vcp), Figure(fig_skidpan),
+    Figure(fig_skidpan_vcp), Figure(fig_corner, (15.0, "fig08")),
+    Figure(fig_saturation, (15.0, "fig09")), Figure(fig_corner, (27.5, "fig10")),
+    Figure(fig_saturation, (27.5, "fig11")))
 _FORKED: dict[str, Any] = {}  # what a forked figure worker draws from (draw_figures)
 
 
@@ -758,12 +767,11 @@ def _draw_forked(k: int) -> tuple[list[Path], list[str], list[str]]:
     """Figure ``k`` in a forked worker: its files, and the choices and gaps it recorded."""
     study, out, figures = _FORKED["job"]
     seen = len(study.choices), len(study.gaps)
-    function, args = figures[k]
-    paths = function(study, out, *args)
+    paths = figures[k].draw(study, out, *figures[k].args)
     return paths, study.choices[seen[0]:], study.gaps[seen[1]:]
 
 
-def draw_figures(study: Study, out: Path, figures: tuple[tuple[Any, tuple], ...],
+def draw_figures(study: Study, out: Path, figures: tuple[Figure, ...],
                  workers: int | None = None) -> list[Path]:
     """Draw independent figures, in parallel where the platform forks (``workers``, by default
     one per core: the drawing is most of a report's time), and record their choices and gaps
@@ -775,7 +783,7 @@ def draw_figures(study: Study, out: Path, figures: tuple[tuple[Any, tuple], ...]
 
     workers = min(len(figures), workers or os.cpu_count() or 1)
     if workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return [path for function, args in figures for path in function(study, out, *args)]
+        return [path for f in figures for path in f.draw(study, out, *f.args)]
     _pyplot()  # loaded once, before the fork
     _FORKED["job"] = study, out, figures
     try:
