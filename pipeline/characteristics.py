@@ -65,9 +65,9 @@ def characteristics_tables(diffs: dict[str, Differential]) -> dict[str, pa.Table
             viscosity.append(pa.table({"diff": [kind] * nu.size,
                                        "shear_rate_1ps": SHEAR_RATES_1PS,
                                        "viscosity_m2ps": nu}))
-    return {storage.LOCKING: pa.concat_tables(locking),
-            storage.FRICTION: pa.concat_tables(friction),
-            storage.VISCOSITY: pa.concat_tables(viscosity)}
+    parts = (locking, friction, viscosity)  # in the order of storage.CHARACTERISTICS
+    return {name: pa.concat_tables(tables)
+            for name, tables in zip(storage.CHARACTERISTICS, parts, strict=True)}
 
 
 def write_characteristics(out_dir: Path, overrides: tuple[str, ...] = ()) -> list[Path]:

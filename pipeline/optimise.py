@@ -22,10 +22,11 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import hydra
 from hydra.core.override_parser.types import ChoiceSweep, IntervalSweep, RangeSweep
@@ -33,7 +34,7 @@ from hydra.core.plugins import Plugins
 from hydra.plugins.sweeper import Sweeper
 from hydra.types import HydraContext, TaskFunction
 from hydra.utils import to_absolute_path
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS, summary_numbers
 from pipeline import cli, plugins, schema, storage
@@ -174,9 +175,11 @@ def sampler(spec: DictConfig, resumed_after: int = 0) -> Any:
         if crossover not in CROSSOVERS:
             raise OptimiseError(f"hydra.sweeper.sampler.crossover={crossover}: must be one of "
                                 + ", ".join(CROSSOVERS))
+        with warnings.catch_warnings():  # SBX is chosen knowingly: no warning on every run
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            operator = getattr(optuna.samplers.nsgaii, CROSSOVERS[crossover])()
         return optuna.samplers.NSGAIISampler(
-            seed=seed, population_size=spec.get("population_size", 20),
-            crossover=getattr(optuna.samplers.nsgaii, CROSSOVERS[crossover])())
+            seed=seed, population_size=spec.get("population_size", 20), crossover=operator)
     if name == "tpe":
         return optuna.samplers.TPESampler(seed=seed)
     raise OptimiseError(f"hydra.sweeper.sampler.name={name}: must be nsga2 or tpe")
@@ -297,33 +300,46 @@ def _record(params: dict[str, Any], objectives: dict[str, float], run_ids: dict[
             "error": "; ".join(f"{k}: {v}" for k, v in errors.items())}
 
 
-def reference_configs(config: DictConfig, arguments: Sequence[str]
-                      ) -> dict[str, tuple[list[str], DictConfig]]:
+class Reference(NamedTuple):
+    """A setup of ``optimise.references``: its label in the report, its overrides onto the
+    study's composed config and that config."""
+
+    label: str
+    overrides: list[str]
+    cfg: DictConfig
+
+
+def reference_configs(config: DictConfig, arguments: Sequence[str]) -> dict[str, Reference]:
     """The setups of ``optimise.references`` (by default the paper's plate, VC and VCP), each
-    its overrides onto the study's composed config and that config; OptimiseError naming the
-    entry for one that does not compose."""
+    ``{label: ..., overrides: [...]}``; OptimiseError naming the entry for one that is not of
+    that form or does not compose."""
     from hydra import compose
 
     setups = {}
     for name, entry in (config.optimise.get("references") or {}).items():
-        overrides = [str(o) for o in entry]
+        key = f"optimise.references.{name}"
+        if not (isinstance(entry, DictConfig) and set(entry) == {"label", "overrides"}
+                and isinstance(entry.overrides, ListConfig)):
+            raise OptimiseError(f"{key}={OmegaConf.to_container(entry)}: must be "
+                                "{label: <text>, overrides: [<override>, ...]}")
+        overrides = [str(o) for o in entry.overrides]
         try:
-            setups[str(name)] = overrides, compose(config_name="config",
-                                                   overrides=[*arguments, *overrides])
+            cfg = compose(config_name="config", overrides=[*arguments, *overrides])
         except INPUT_ERRORS as err:
-            raise OptimiseError(f"optimise.references.{name}={overrides}: "
+            raise OptimiseError(f"{key}.overrides={overrides}: "
                                 f"{str(err).splitlines()[0]}") from None
+        setups[str(name)] = Reference(str(entry.label), overrides, cfg)
     return setups
 
 
-def write_references(setups: dict[str, tuple[list[str], DictConfig]], keys: Sequence[str],
+def write_references(setups: dict[str, Reference], keys: Sequence[str],
                      metrics: Sequence[str], sweep_dir: Path) -> None:
     """``references.parquet``: each reference setup evaluated as a trial is, one row each
     (stored runs: cache hits when the study resumes)."""
     rows = []
-    for name, (overrides, cfg) in setups.items():
+    for name, (label, overrides, cfg) in setups.items():
         result = evaluate(cfg)
-        rows.append({"reference": name, "overrides": " ".join(overrides),
+        rows.append({"reference": name, "label": label, "overrides": " ".join(overrides),
                      **_record({k: OmegaConf.select(cfg, k, default=None) for k in keys},
                                {m: result["objectives"][m] for m in metrics},
                                result["run_ids"], result["errors"])})

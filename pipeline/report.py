@@ -139,8 +139,7 @@ def _load_characteristics(directory: Path, gaps: list[str]) -> dict[str, pd.Data
     try:
         checksums = storage.read_provenance(directory)["sha256"]
         return {name: storage.read_table(directory / name, checksums[name]).to_pandas()
-                for name in (storage.LOCKING, storage.FRICTION,
-                             storage.VISCOSITY)}
+                for name in storage.CHARACTERISTICS}
     except (KeyError, storage.StoreError) as err:
         gaps.append(f"characteristics in {directory}: {err}")
         return {}

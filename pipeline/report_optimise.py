@@ -1,9 +1,10 @@
 """The report's section on a setup optimisation (pipeline.optimise), from its stored study only:
-the trade-off fronts, the best setups beside the paper's, and which parameters matter.
+the trade-off fronts, the best setups beside the reference ones, and which parameters matter.
 
 A study folder holds ``trials.parquet`` (one row per trial: ``param.<key>`` columns, one column
-per objective, the run ids), ``optuna.db`` and ``references.parquet`` (the paper's plate, VC
-and VCP setups on the same manoeuvres); trial 0 is the configured setup.
+per objective, the run ids), ``optuna.db`` and ``references.parquet`` (the setups of
+``optimise.references`` on the same manoeuvres, each with its label; by default the paper's
+plate, VC and VCP); trial 0 is the configured setup.
 """
 
 from __future__ import annotations
@@ -37,14 +38,18 @@ def load(directory: Path) -> tuple[pd.DataFrame, dict, pd.DataFrame] | None:
     return trials, results, references
 
 
+def reference_labels(references: pd.DataFrame) -> pd.Series:
+    """Each reference setup's label (its name in a study stored before labels were)."""
+    return references.get("label", references.get("reference", pd.Series(dtype=str)))
+
+
 def setups_shown(done: pd.DataFrame, front: set[int], references: pd.DataFrame
                  ) -> pd.DataFrame:
-    """The reference setups (the paper's), the configured one (trial 0) and the quickest of
-    the Pareto front, each labelled; trial 0 is named with the reference it equals (same
-    runs) rather than shown twice."""
+    """The reference setups, the configured one (trial 0) and the quickest of the Pareto
+    front, each labelled; trial 0 is named with the reference it equals (same runs) rather
+    than shown twice."""
     run_ids = [c for c in done.columns if c.startswith("run_id.")]
-    refs = references.assign(setup=references.get("reference", pd.Series(dtype=str))
-                             + " (paper)")
+    refs = references.assign(setup=reference_labels(references))
     trial0 = done[done["trial"] == 0]
     if not trial0.empty and not refs.empty:
         same = (refs[run_ids] == trial0[run_ids].iloc[0]).all(axis=1)
@@ -99,9 +104,10 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
         ax.scatter(configured[other], configured[TIME], marker="*", s=160, color="black",
                    label="configured setup (trial 0)")
         placed = references if other in references else references.iloc[0:0]
-        for (_, ref), marker in zip(placed.iterrows(), "DsP^v", strict=False):
+        for (_, ref), label, marker in zip(placed.iterrows(), reference_labels(placed),
+                                           "DsP^v", strict=False):
             ax.scatter(ref[other], ref[TIME], marker=marker, s=46, facecolors="none",
-                       edgecolors="black", lw=1.0, label=f"{ref['reference']} (paper)")
+                       edgecolors="black", lw=1.0, label=label)
         ax.set(xlabel=other, ylabel=f"{TIME} (corner)")
         ax.legend(fontsize=7)
     if colour is not None:
@@ -118,15 +124,16 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
             f"completed trials of {len(trials)} ({html.escape(str(directory))}); objectives "
             + ", ".join(f"{m} ({d})" for m, d in zip(results["objectives"],
                                                      results["directions"], strict=True))
-            + ". The paper's setups (run on the same manoeuvres; '-' where a parameter is not "
-            "one of theirs), trial 0 (the configured setup) and the quickest of the Pareto "
-            "front:</p>" + _html_table(columns, table_cells(shown[columns], digits))
+            + ". The reference setups (optimise.references, run on the same manoeuvres; '-' "
+            "where a parameter is not one of theirs), trial 0 (the configured setup) and the "
+            "quickest of the Pareto front:</p>"
+            + _html_table(columns, table_cells(shown[columns], digits))
             + "<p>Which parameters matter (Optuna's importance, per objective):</p>"
             + _html_table(["parameter", *weights.columns], rows)
             + figure_html(out, name, "Manoeuvre time against the tyres' frictional work (a) "
                           "and the skid pan limit (b), each trial coloured by its lift-off "
                           "yaw-rate ratio; red rings: the Pareto front over all objectives; "
-                          "star: the configured setup; open markers: the paper's setups."))
+                          "star: the configured setup; open markers: the reference setups."))
     return Section([*paths], text)
 
 

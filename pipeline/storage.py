@@ -38,8 +38,8 @@ from lsd_core.simulate import SimulationResult, Summary
 TIMESERIES, RESULT, PROVENANCE = "timeseries.parquet", "result.parquet", "provenance.json"
 SUMMARY = "summary.parquet"
 #: The files of a characteristics folder (pipeline.characteristics).
-LOCKING, FRICTION, VISCOSITY = ("locking_tables.parquet", "plate_friction.parquet",
-                                "vc_viscosity.parquet")
+CHARACTERISTICS = LOCKING, FRICTION, VISCOSITY = (
+    "locking_tables.parquet", "plate_friction.parquet", "vc_viscosity.parquet")
 #: The files of a setup optimisation's sweep folder (pipeline.optimise).
 STUDY_DB, TRIALS, RESULTS, REFERENCES = ("optuna.db", "trials.parquet",
                                        "optimization_results.yaml", "references.parquet")

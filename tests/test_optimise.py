@@ -49,6 +49,11 @@ def test_bad_search_space_or_objective_is_one_line_before_any_trial(tmp_path):
          "does not produce liftoff_yaw_rate_ratio; it gives peak_lateral_acceleration_mps2"),
         ("hydra.sweeper.sampler.crossover=bogus",
          "error: hydra.sweeper.sampler.crossover=bogus: must be one of sbx, uniform"),
+        ("+optimise.references.mine=['diff=vc']",
+         "error: optimise.references.mine=['diff=vc']: must be {label: <text>, overrides: "
+         "[<override>, ...]}"),
+        ("optimise.references.vc.overrides=['diff=bogus']",
+         "error: optimise.references.vc.overrides=['diff=bogus']: "),
     ]
     for k, (override, message) in enumerate(cases):
         sweep = tmp_path / f"s{k}"
@@ -145,7 +150,7 @@ def test_the_optimiser_finds_the_grids_optimum(tmp_path):
     assert trials(study)[0]["param.diff.ramp_angle_drive_deg"] == 45.0
     # the paper's setups on the same manoeuvre: the plate's runs are trial 0's
     refs = {r["reference"]: r for r in pq.read_table(study / "references.parquet").to_pylist()}
-    assert list(refs) == ["plate", "vc", "vcp"]
+    assert list(refs) == ["plate", "vc", "vcp"] and refs["vc"]["label"] == "paper's VC"
     assert refs["plate"]["run_id.corner"] == trials(study)[0]["run_id.corner"]
     assert refs["vcp"]["manoeuvre_time_s"] > 7.0 and refs["vc"]["error"] == ""
     assert refs["vc"]["param.diff.ramp_angle_drive_deg"] != refs["vc"][
@@ -157,4 +162,4 @@ def test_the_optimiser_finds_the_grids_optimum(tmp_path):
     page = (tmp_path / "report" / "report.html").read_text()
     assert "optimise_0.png" in written and "Setup optimisation: optimise_plate" in page
     assert "diff.ramp_angle_drive_deg" in page and "alt='optimise_0'" in page
-    assert "plate (paper), trial 0" in page and "vcp (paper)" in page
+    assert "paper&#x27;s plate, trial 0" in page and "paper&#x27;s VCP" in page

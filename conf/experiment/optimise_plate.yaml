@@ -17,12 +17,13 @@ optimise:
     lateral_acceleration_limit_mps2: {manoeuvre: skidpan, direction: maximize}
     liftoff_yaw_rate_ratio: {manoeuvre: liftoff, direction: minimize}   # > 1: tuck-in
     tyre_work_total_j: {manoeuvre: corner, direction: minimize}
-  # The setups the best are shown beside, run once per study on the same manoeuvres: the
-  # paper's plate, VC and VCP differentials (conf/diff), as overrides onto the composed config.
+  # The setups the best are shown beside, run once per study on the same manoeuvres: each its
+  # label in the report and its overrides onto the composed config. Here the paper's plate, VC
+  # and VCP differentials (conf/diff).
   references:
-    plate: [diff=plate]
-    vc: [diff=vc]
-    vcp: [diff=vcp]
+    plate: {label: "paper's plate", overrides: [diff=plate]}
+    vc: {label: "paper's VC", overrides: [diff=vc]}
+    vcp: {label: "paper's VCP", overrides: [diff=vcp]}
 
 hydra:
   sweep:
