@@ -10,7 +10,8 @@
 4. scale: a 1,000-run design-of-experiments sweep (plate drive ramp angle x preload x speed)
    with the project's launcher at n_jobs 2, its aggregation and report, and the 200-trial
    setup optimisation (both skipped with --quick);
-5. accuracy against cost: corner time and peak lateral acceleration against the step.
+5. accuracy against cost: corner time and peak lateral acceleration against the step;
+6. step costs: each compiled part of an integration step timed alone (step_costs.py).
 
 Prints each table and writes them, with the machine's description, to DIR/benchmarks.json
 and DIR/benchmarks.md (default outputs/benchmarks). Speed is measured here, never asserted
@@ -34,6 +35,8 @@ import time
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
+
+from step_costs import step_costs
 
 ROOT = Path(__file__).resolve().parent.parent
 PY = sys.executable
@@ -244,7 +247,8 @@ def markdown(results: dict) -> str:
     lines = [f"Machine: {results['machine']['cpu']}, {results['machine']['cores']} cores, "
              f"Python {results['machine']['python']}, numba "
              f"{results['machine']['packages']['numba']}; {results['machine']['date_utc']}.", ""]
-    for section in ("single_run", "whole_process", "sweeps", "scale", "optimisation"):
+    for section in ("single_run", "step_costs", "whole_process", "sweeps", "scale",
+                    "optimisation"):
         if section in results:
             lines += [f"**{section.replace('_', ' ')}**", "", "| quantity | value |",
                       "|---|---|"]
@@ -269,8 +273,8 @@ def main() -> None:
     results: dict = {"machine": machine()}
     tmp = Path(tempfile.mkdtemp(prefix="lsd-bench-"))
     try:
-        for name, run in (("single_run", single_run), ("whole_process",
-                                                        lambda: whole_process(tmp)),
+        for name, run in (("single_run", single_run), ("step_costs", step_costs),
+                          ("whole_process", lambda: whole_process(tmp)),
                           ("sweeps", lambda: sweeps(tmp)), ("accuracy", accuracy)):
             results[name] = run()
             print(name, json.dumps(results[name], indent=1, default=str), flush=True)
