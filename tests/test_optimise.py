@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 
+import pandas as pd
 import pyarrow.parquet as pq
 from helpers import ROOT, run, summary
 
@@ -163,3 +164,12 @@ def test_the_optimiser_finds_the_grids_optimum(tmp_path):
     assert "optimise_0.png" in written and "Setup optimisation: optimise_plate" in page
     assert "diff.ramp_angle_drive_deg" in page and "alt='optimise_0'" in page
     assert "paper&#x27;s plate, trial 0" in page and "paper&#x27;s VCP" in page
+
+
+def test_reference_labels_and_a_study_stored_before_them():
+    from pipeline.report_optimise import reference_labels
+
+    labelled = pd.DataFrame({"reference": ["plate", "mine"], "label": ["paper's plate", "x"]})
+    assert list(reference_labels(labelled)) == ["paper's plate", "x"]
+    assert list(reference_labels(labelled.drop(columns="label"))) == ["plate", "mine"]
+    assert reference_labels(pd.DataFrame()).empty
