@@ -359,11 +359,15 @@ def discard_run(store_dir: Path, run_id: str) -> None:
 
 
 def read_table(path: Path, checksum: str | None = None) -> pa.Table:
-    """Read a Parquet file, checking its sha256 first when given; errors name the path."""
+    """Read a Parquet file, checking its sha256 first when given; errors name the path.
+
+    The file is read directly (one row group, :func:`parquet_bytes`), not through pyarrow's
+    dataset layer, which costs 2-3x more per small file: a sweep summary reads one per job."""
     if checksum is not None and (not path.is_file() or sha256_file(path) != checksum):
         raise StoreError(f"{path}: missing or checksum mismatch (altered or truncated)")
     try:
-        return pq.read_table(path)
+        with pq.ParquetFile(path) as file:
+            return file.read(use_threads=False)
     except (OSError, pa.ArrowException) as err:
         raise StoreError(f"{path}: unreadable ({err})") from None
 
