@@ -715,18 +715,23 @@ def _value_text(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
+def swept_figure(study: Study, out: Path, sweep: str, name: str) -> list[Path]:
+    """A sweep beyond the paper's: each headline number against each swept parameter."""
+    from pipeline import explore
+
+    fig = explore.plot_headlines(study.runs[study.runs["sweep"] == sweep], _pyplot())
+    return [] if fig is None else _save(fig, study, out, name)
+
+
 def swept_section(study: Study, sweep: str, out: Path, name: str) -> tuple[list[Path], str]:
     """A sweep beyond the paper's: its jobs with what it varied and the headline numbers
-    (table files), and each headline number against each swept parameter (a figure)."""
+    (table files) and its figure (:func:`swept_figure`, drawn with the others)."""
     from pipeline import explore
 
     runs = study.runs[study.runs["sweep"] == sweep]
     table = explore.summary(runs)
     digits = {c: 4 for c in explore.headlines(runs)}
     paths = write_table_files(table, out, name, digits)
-    fig = explore.plot_headlines(runs, _pyplot())
-    if fig is not None:
-        paths += _save(fig, study, out, name)
     varied = ", ".join(explore.swept(runs)) or "nothing"
     text = (f"<h2>What was swept: {html.escape(sweep)}</h2><p>{len(runs)} runs varying "
             f"{html.escape(varied)}; one row per job (its number as in the sweep's folders "
@@ -799,31 +804,35 @@ def draw_figures(study: Study, out: Path, figures: tuple[Figure, ...],
 def write_report(dirs: list[Path], out: Path, svg: bool = False,
                  figure_workers: int | None = None) -> list[Path]:
     """Every figure (PNG; SVG too if ``svg``), table and the HTML page (self-contained) from
-    the stored results in ``dirs``; the paper's figures drawn by ``figure_workers`` processes
-    (one per core by default; 1: in this one)."""
+    the stored results in ``dirs``; the paper's figures and those of the sweeps beyond them
+    drawn by ``figure_workers`` processes (one per core by default; 1: in this one)."""
+    from pipeline import explore, report_optimise, report_tests  # built on this module
+
     out.mkdir(parents=True, exist_ok=True)
     study = load_study(dirs)
     study.figure_formats = ("png", "svg") if svg else ("png",)
-    written: list[Path] = []
+    paper = study.characteristics or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any()
+    by_sweep = study.runs.groupby("sweep", sort=False) if "sweep" in study.runs else ()
+    swept = {f"swept_{k}": str(sweep) for k, (sweep, runs) in enumerate(by_sweep)
+             if set(explore.swept(runs)) - set(PRESENTED)}
+    # a sweep's figure first: with many swept values it takes longer than the paper's nine
+    written = draw_figures(study, out, tuple(
+        Figure(swept_figure, (sweep, name)) for name, sweep in swept.items())
+        + (PAPER_FIGURES if paper else ()), figure_workers)
     tables: dict[str, pd.DataFrame] = {}
-    if study.characteristics or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any():
-        written = draw_figures(study, out, PAPER_FIGURES, figure_workers)
+    if paper:
         tables = write_tables(study, out)
         written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
                                       "skidpan_limits.csv", "skidpan_limits.md")]
-    from pipeline import explore, report_optimise, report_tests  # built on this module
-
     sections = report_tests.write_sections(study, out)
     sections += [s for k, d in enumerate(report_optimise.study_dirs(dirs))
                  if (s := report_optimise.optimise_section(study, d, out, f"optimise_{k}"))]
     written += [path for section in sections for path in section.paths]
     parts = [s.html for s in sections]
-    by_sweep = study.runs.groupby("sweep", sort=False) if "sweep" in study.runs else ()
-    for k, (sweep, runs) in enumerate(by_sweep):
-        if set(explore.swept(runs)) - set(PRESENTED):
-            paths, text = swept_section(study, str(sweep), out, f"swept_{k}")
-            written += paths
-            parts.append(text)
+    for name, sweep in swept.items():
+        paths, text = swept_section(study, sweep, out, name)
+        written += paths
+        parts.append(text)
     written.append(write_html(study, tables, out, tuple(parts)))
     for gap in sorted(set(study.gaps)):
         warnings.warn(gap, stacklevel=1)
