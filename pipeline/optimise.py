@@ -278,7 +278,8 @@ def _finished(study: Any) -> int:
 
 def _fail_interrupted(study: Any) -> None:
     """Trials left running by a killed optimisation are failed, listed as interrupted, and
-    their setups asked again (their runs, if stored, are cache hits)."""
+    their setups asked again (their runs, if stored, are cache hits); one killed while it was
+    being asked has no setup yet."""
     import optuna
 
     running = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
@@ -288,7 +289,8 @@ def _fail_interrupted(study: Any) -> None:
                                         *(t.number for t in running)])
     for trial in running:
         study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
-        study.enqueue_trial(trial.params)
+        if trial.params:
+            study.enqueue_trial(trial.params)
 
 
 def _record(params: dict[str, Any], objectives: dict[str, float], run_ids: dict[str, str],

@@ -115,6 +115,7 @@ def test_a_killed_optimisation_continues_to_n_trials_without_repeating(tmp_path)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert len(complete) >= 2 and running, "the optimisation ended before it could be killed"
+    _, running = _study_trials(sweep)  # as the kill left them, setups and all
     optimise(args, tmp_path)
     rows = {t["trial"]: t for t in trials(sweep)}
     done = [t for t in rows.values() if t["state"] == "COMPLETE"]
@@ -126,7 +127,8 @@ def test_a_killed_optimisation_continues_to_n_trials_without_repeating(tmp_path)
     for trial in running:  # failed as interrupted, its setup asked again
         assert rows[trial.number]["state"] == "FAIL"
         assert rows[trial.number]["error"].startswith("trial: interrupted")
-        assert trial.params["diff.ramp_angle_drive_deg"] in finished_params
+        if trial.params:  # none yet if it was killed while being asked
+            assert trial.params["diff.ramp_angle_drive_deg"] in finished_params
 
 
 def test_the_optimiser_finds_the_grids_optimum(tmp_path):
