@@ -715,20 +715,22 @@ def _value_text(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-def swept_figure(study: Study, out: Path, sweep: str, name: str) -> list[Path]:
-    """A sweep beyond the paper's: each headline number against each swept parameter."""
+def swept_figure(study: Study, out: Path, runs: pd.DataFrame, name: str) -> list[Path]:
+    """A sweep beyond the paper's (its ``runs``): each headline number against each swept
+    parameter."""
     from pipeline import explore
 
-    fig = explore.plot_headlines(study.runs[study.runs["sweep"] == sweep], _pyplot())
+    fig = explore.plot_headlines(runs, _pyplot())
     return [] if fig is None else _save(fig, study, out, name)
 
 
-def swept_section(study: Study, sweep: str, out: Path, name: str) -> tuple[list[Path], str]:
-    """A sweep beyond the paper's: its jobs with what it varied and the headline numbers
-    (table files) and its figure (:func:`swept_figure`, drawn with the others)."""
+def swept_section(study: Study, sweep: str, runs: pd.DataFrame, out: Path,
+                  name: str) -> tuple[list[Path], str]:
+    """A sweep beyond the paper's (its ``runs``): its jobs with what it varied and the
+    headline numbers (table files) and its figure (:func:`swept_figure`, drawn with the
+    others)."""
     from pipeline import explore
 
-    runs = study.runs[study.runs["sweep"] == sweep]
     table = explore.summary(runs)
     digits = {c: 4 for c in explore.headlines(runs)}
     paths = write_table_files(table, out, name, digits)
@@ -811,13 +813,13 @@ def write_report(dirs: list[Path], out: Path, svg: bool = False,
     out.mkdir(parents=True, exist_ok=True)
     study = load_study(dirs)
     study.figure_formats = ("png", "svg") if svg else ("png",)
-    paper = study.characteristics or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any()
+    paper = bool(study.characteristics) or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any()
     by_sweep = study.runs.groupby("sweep", sort=False) if "sweep" in study.runs else ()
-    swept = {f"swept_{k}": str(sweep) for k, (sweep, runs) in enumerate(by_sweep)
+    swept = {f"swept_{k}": (str(sweep), runs) for k, (sweep, runs) in enumerate(by_sweep)
              if set(explore.swept(runs)) - set(PRESENTED)}
     # a sweep's figure first: with many swept values it takes longer than the paper's nine
     written = draw_figures(study, out, tuple(
-        Figure(swept_figure, (sweep, name)) for name, sweep in swept.items())
+        Figure(swept_figure, (runs, name)) for name, (_, runs) in swept.items())
         + (PAPER_FIGURES if paper else ()), figure_workers)
     tables: dict[str, pd.DataFrame] = {}
     if paper:
@@ -829,8 +831,8 @@ def write_report(dirs: list[Path], out: Path, svg: bool = False,
                  if (s := report_optimise.optimise_section(study, d, out, f"optimise_{k}"))]
     written += [path for section in sections for path in section.paths]
     parts = [s.html for s in sections]
-    for name, sweep in swept.items():
-        paths, text = swept_section(study, sweep, out, name)
+    for name, (sweep, runs) in swept.items():
+        paths, text = swept_section(study, sweep, runs, out, name)
         written += paths
         parts.append(text)
     written.append(write_html(study, tables, out, tuple(parts)))
