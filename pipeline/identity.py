@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -29,11 +30,40 @@ def code_digest() -> str:
     return digest.hexdigest()
 
 
-def physics_config(cfg: DictConfig) -> dict[str, Any]:
-    """The resolved physics groups as plain data, unset fields dropped, .tir file hashed."""
-    physics = {group: build.plain(cfg[group]) for group in build.PHYSICS_GROUPS}
+def physics_config(cfg: DictConfig, plain: Mapping[str, Any] | None = None
+                   ) -> dict[str, Any]:
+    """The resolved physics groups as plain data, unset fields dropped, .tir file hashed.
+
+    ``plain``: the same config as plain data, unresolved, where the caller has it (the
+    project's launcher keeps each job's: :func:`pipeline.launcher.task_plain`). A copy of it
+    is the same data as the config's conversion at a tenth of the cost (0.1 ms against 1 ms
+    a job), unless the physics groups hold an interpolation: then the config is converted
+    (OmegaConf resolves it)."""
+    groups = None if plain is None else {group: plain[group] for group in build.PHYSICS_GROUPS}
+    if groups is None or _interpolated(groups):
+        physics = {group: build.plain(cfg[group]) for group in build.PHYSICS_GROUPS}
+    else:
+        physics = {group: build.plain(_copy(groups[group])) for group in build.PHYSICS_GROUPS}
     physics["tyre"]["tir_sha256"] = file_sha256(build.tir_path(physics["tyre"]))
     return physics
+
+
+def _interpolated(node: Any) -> bool:
+    """Whether a string in plain data (dicts, lists, scalars) holds an interpolation."""
+    if isinstance(node, dict):
+        return any(map(_interpolated, node.values()))
+    if isinstance(node, list):
+        return any(map(_interpolated, node))
+    return isinstance(node, str) and "${" in node
+
+
+def _copy(node: Any) -> Any:
+    """A deep copy of plain data (the caller's is shared with later jobs)."""
+    if isinstance(node, dict):
+        return {key: _copy(value) for key, value in node.items()}
+    if isinstance(node, list):
+        return [_copy(value) for value in node]
+    return node
 
 
 def file_sha256(path: Path) -> str:

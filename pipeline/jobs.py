@@ -37,6 +37,7 @@ from lsd_core.simulate import Summary
 from pipeline import aggregate, cli, storage
 from pipeline.build import PHYSICS_GROUPS, build_inputs
 from pipeline.identity import code_digest, physics_config, run_id
+from pipeline.launcher import task_plain
 from pipeline.storage import SUMMARY
 from pipeline.sweeper import parse_override
 
@@ -159,7 +160,8 @@ def stored_run(physics: dict[str, Any], store: Path, force: bool = False
 
 def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[str, Any]:
     store = Path(to_absolute_path(cfg.store_dir))
-    rid, stored, cache_hit = stored_run(physics_config(cfg), store, cfg.force)
+    rid, stored, cache_hit = stored_run(physics_config(cfg, task_plain(cfg)), store,
+                                        cfg.force)
     run_dir = store / rid
     for name in (storage.TIMESERIES, storage.RESULT, storage.PROVENANCE):
         storage.link_or_copy(run_dir / name, out_dir / name)

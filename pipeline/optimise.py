@@ -41,6 +41,7 @@ from pipeline import cli, plugins, schema, storage
 from pipeline.build import manoeuvre_from_config, plain
 from pipeline.identity import physics_config
 from pipeline.jobs import INPUT_ERRORS, stored_run
+from pipeline.launcher import task_plain
 from pipeline.sweeper import parse_override
 
 DIRECTIONS = ("minimize", "maximize")
@@ -79,7 +80,7 @@ def evaluate(cfg: DictConfig) -> dict[str, Any]:
     store = Path(to_absolute_path(cfg.store_dir))
     rows, run_ids = {}, {}
     try:
-        physics = physics_config(cfg)
+        physics = physics_config(cfg, task_plain(cfg))
         for name, entry in cfg.optimise.manoeuvres.items():
             rid, row, _ = stored_run({**physics, "manoeuvre": _manoeuvre(tuple(entry))},
                                      store, cfg.force)

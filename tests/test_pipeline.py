@@ -282,6 +282,25 @@ def test_run_id_follows_physics_not_paths():
     assert len(ids[0]) == 16
 
 
+def test_physics_config_from_the_launchers_plain_data():
+    """The physics of a job from the plain data the project's launcher keeps is the config's
+    own conversion, a copy (the launcher's data serves later jobs), and an interpolation in
+    it is resolved from the config instead."""
+    from omegaconf import OmegaConf
+
+    from pipeline.launcher import task_plain
+
+    cfg = compose_config("diff=vcp", "tyre.scaling.LMUX=1.1")
+    plain = OmegaConf.to_container(cfg, resolve=False)
+    physics = physics_config(cfg, plain)
+    assert physics == physics_config(cfg) and physics["tyre"]["scaling"]["LMUX"] == 1.1
+    physics["tyre"]["scaling"]["LMUX"] = 2.0
+    assert plain["tyre"]["scaling"]["LMUX"] == 1.1
+    cfg.diff.preload_n = "${vehicle.mass_kg}"
+    interpolated = OmegaConf.to_container(cfg, resolve=False)
+    assert physics_config(cfg, interpolated)["diff"]["preload_n"] == cfg.vehicle.mass_kg
+    assert task_plain(cfg) is None  # no job of the launcher runs in this process
+
 def test_experiment_presets_compose_their_sweeps():
     from pipeline.schema import register
 
