@@ -39,11 +39,9 @@ def physics_config(cfg: DictConfig, plain: Mapping[str, Any] | None = None
     is the same data as the config's conversion at a tenth of the cost (0.1 ms against 1 ms
     a job), unless the physics groups hold an interpolation: then the config is converted
     (OmegaConf resolves it)."""
-    groups = None if plain is None else {group: plain[group] for group in build.PHYSICS_GROUPS}
-    if groups is None or _interpolated(groups):
-        physics = {group: build.plain(cfg[group]) for group in build.PHYSICS_GROUPS}
-    else:
-        physics = {group: build.plain(_copy(groups[group])) for group in build.PHYSICS_GROUPS}
+    given = None if plain is None else {group: plain[group] for group in build.PHYSICS_GROUPS}
+    source = cfg if given is None or _interpolated(given) else _copy(given)
+    physics = {group: build.plain(source[group]) for group in build.PHYSICS_GROUPS}
     physics["tyre"]["tir_sha256"] = file_sha256(build.tir_path(physics["tyre"]))
     return physics
 

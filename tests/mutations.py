@@ -258,8 +258,13 @@ MUTATIONS = [
              "        os.rename(run_dir, aside / run_id)", "        shutil.rmtree(aside)",
              tuple(STORE)),
     Mutation("run id ignores the solver", "store: run identity", "pipeline/identity.py",
-             "for group in build.PHYSICS_GROUPS}", "for group in build.PHYSICS_GROUPS[:-1]}",
-             tuple(STORE)),
+             "build.plain(source[group]) for group in build.PHYSICS_GROUPS}",
+             "build.plain(source[group]) for group in build.PHYSICS_GROUPS[:-1]}", tuple(STORE)),
+    Mutation("launcher's plain data shared with the job's physics", "store: run identity",
+             "pipeline/identity.py", "else _copy(given)", "else given", tuple(STORE)),
+    Mutation("interpolation in the launcher's plain data not resolved", "store: run identity",
+             "pipeline/identity.py", 'return isinstance(node, str) and "${" in node',
+             "return False", tuple(STORE)),
 ]
 
 
