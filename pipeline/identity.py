@@ -8,6 +8,7 @@ same code give the same id; any change to either gives a new one.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 from collections.abc import Mapping
@@ -36,11 +37,12 @@ def physics_config(cfg: DictConfig, plain: Mapping[str, Any] | None = None
 
     ``plain``: the same config as plain data, unresolved, where the caller has it (the
     project's launcher keeps each job's: :func:`pipeline.launcher.task_plain`). A copy of it
-    is the same data as the config's conversion at a tenth of the cost (0.1 ms against 1 ms
-    a job), unless the physics groups hold an interpolation: then the config is converted
+    is the same data as the config's conversion at a seventh of the cost (0.13 against 0.95
+    ms a job), unless the physics groups hold an interpolation: then the config is converted
     (OmegaConf resolves it)."""
     given = None if plain is None else {group: plain[group] for group in build.PHYSICS_GROUPS}
-    source = cfg if given is None or _interpolated(given) else _copy(given)
+    # a copy: the launcher's data serves the structure's later jobs
+    source = cfg if given is None or _interpolated(given) else copy.deepcopy(given)
     physics = {group: build.plain(source[group]) for group in build.PHYSICS_GROUPS}
     physics["tyre"]["tir_sha256"] = file_sha256(build.tir_path(physics["tyre"]))
     return physics
@@ -53,15 +55,6 @@ def _interpolated(node: Any) -> bool:
     if isinstance(node, list):
         return any(map(_interpolated, node))
     return isinstance(node, str) and "${" in node
-
-
-def _copy(node: Any) -> Any:
-    """A deep copy of plain data (the caller's is shared with later jobs)."""
-    if isinstance(node, dict):
-        return {key: _copy(value) for key, value in node.items()}
-    if isinstance(node, list):
-        return [_copy(value) for value in node]
-    return node
 
 
 def file_sha256(path: Path) -> str:

@@ -541,16 +541,16 @@ class SnapshotJobReturn(JobReturn):
         return {**self.__dict__, "_made": {}}
 
 
-#: The job this process is running through :func:`run_study_job`: its task view and that
-#: view's plain data (:func:`task_plain`).
-_RUNNING: dict[str, Any] = {}
+#: The job this process is running through :func:`run_study_job` (:func:`task_plain`).
+_RUNNING: dict[str, JobConfig] = {}
 
 
 def task_plain(cfg: DictConfig) -> dict[str, Any] | None:
     """The plain data (unresolved, as ``OmegaConf.to_container``) of ``cfg`` as the running
     job's task got it, if ``cfg`` is that job's task config (this launcher keeps it for the
     job's ``.hydra/`` files); None for any other config or launcher."""
-    return _RUNNING["plain"] if _RUNNING.get("task") is cfg else None
+    job = _RUNNING.get("job")
+    return job.task_plain if job is not None and job.task is cfg else None
 
 
 def run_study_job(context: HydraContext, task: TaskFunction, job: JobConfig) -> JobReturn:
@@ -583,7 +583,7 @@ def run_study_job(context: HydraContext, task: TaskFunction, job: JobConfig) -> 
                 (hydra_output / name).write_text(text, encoding="utf-8")
         with env_override(config.hydra.job.env_set):
             context.callbacks.on_job_start(config=config, task_function=task)
-            _RUNNING.update(task=job.task, plain=job.task_plain)
+            _RUNNING["job"] = job
             try:
                 ret.return_value = task(job.task)
                 ret.status = JobStatus.COMPLETED

@@ -261,7 +261,7 @@ MUTATIONS = [
              "build.plain(source[group]) for group in build.PHYSICS_GROUPS}",
              "build.plain(source[group]) for group in build.PHYSICS_GROUPS[:-1]}", tuple(STORE)),
     Mutation("launcher's plain data shared with the job's physics", "store: run identity",
-             "pipeline/identity.py", "else _copy(given)", "else given", tuple(STORE)),
+             "pipeline/identity.py", "else copy.deepcopy(given)", "else given", tuple(STORE)),
     Mutation("interpolation in the launcher's plain data not resolved", "store: run identity",
              "pipeline/identity.py", 'return isinstance(node, str) and "${" in node',
              "return False", tuple(STORE)),
