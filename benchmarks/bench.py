@@ -212,7 +212,7 @@ def scale(tmp: Path) -> dict:
 
 def optimisation(tmp: Path) -> dict:
     """``python -m pipeline.optimise -m +experiment=optimise_plate``: 200 trials, 3 runs each,
-    into an empty store (issue 18's target: <= 3 min on 2 cores)."""
+    into an empty store (target: <= 3 min on 2 cores)."""
     wall, _ = timed([PY, "-m", "pipeline.optimise", "-m", "+experiment=optimise_plate",
                      f"hydra.sweep.dir={tmp / 'optimise'}", f"store_dir={tmp / 'optimise-store'}"])
     import pyarrow.parquet as pq

@@ -7,6 +7,7 @@ The manoeuvres themselves (the paper's corner and skid pan) live one per module 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar, NamedTuple
 
@@ -26,7 +27,8 @@ class ManoeuvreModel(NamedTuple):
     beyond ``fail_path_error_m`` (before any release) fails the run. Reaching the path end
     finishes the run when ``finishes_at_path_end`` (a timed manoeuvre), else fails it. From
     ``release_time_s`` on the throttle is closed and the steering and gear are held (open
-    loop); ``end_time_s`` ends the test (status ok). inf where a rule does not apply. The
+    loop); ``end_time_s`` ends the test (status ok). ``holds_gear``: the start's gear is kept
+    all through the test (the driver does not shift). inf where a rule does not apply. The
     lateral acceleration limit is reported by the tests that end at one (a finite
     ``end_path_error_m``).
     """
@@ -41,6 +43,7 @@ class ManoeuvreModel(NamedTuple):
     time_limit_s: float
     release_time_s: float
     end_time_s: float
+    holds_gear: bool = False
 
 
 @dataclass(frozen=True)
@@ -55,8 +58,6 @@ class Manoeuvre:
     prefix: ClassVar[str] = "manoeuvre"
     #: the config key that sets the start speed, named in errors about it
     start_speed_key: ClassVar[str]
-    #: the lowest gear (index, 0 = first) the start may use
-    lowest_gear: ClassVar[int] = 0
     #: the :class:`lsd_core.simulate.Summary` numbers :meth:`measures` sets
     measured: ClassVar[tuple[str, ...]] = ()
 
@@ -85,6 +86,13 @@ class Manoeuvre:
         """This test's own summary numbers (:class:`lsd_core.simulate.Summary` fields) from
         the run's time series; none by default."""
         return {}
+
+    def start_gear(self, car: VehicleConstants, gear: int,
+                   engine_speed_radps: Callable[[int], float]) -> int:
+        """The gear (index, 0 = first) of the start, given ``gear``, the lowest below the
+        upshift speed, and ``engine_speed_radps(g)``, the engine speed of the steady start in
+        gear g; ``gear`` by default. A ValueError where the test's rule finds no gear."""
+        return gear
 
     def start_state(self, car: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
                     overall_ratio: float, throttle: float) -> float:

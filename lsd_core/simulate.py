@@ -205,13 +205,27 @@ class Summary:
     max_path_error_m: float = _unit("m")
     end_time_s: float = _unit("s")
     # the standard tests' own numbers (lsd_core.manoeuvres; NaN for the others)
+    # lift-off in a turn (ISO 9816:2018; lsd_core.manoeuvres.liftoff): the state at t0, then
+    # Annex B's values at the first response time (B.1 ... B.7) and the path deviation
     initial_lateral_acceleration_mps2: float = _unit("m/s^2", default=math.nan)
-    liftoff_yaw_rate_ratio: float = _unit("", default=math.nan)
+    liftoff_gear: float = _unit("", default=math.nan)
+    liftoff_engine_speed_radps: float = _unit("rad/s", default=math.nan)
+    liftoff_mean_deceleration_mps2: float = _unit("m/s^2", default=math.nan)
+    liftoff_max_sideslip_rad: float = _unit("rad", default=math.nan)
+    liftoff_max_sideslip_change_rad: float = _unit("rad", default=math.nan)
     liftoff_sideslip_change_rad: float = _unit("rad", default=math.nan)
+    liftoff_path_radius_ratio: float = _unit("", default=math.nan)
+    liftoff_yaw_angle_difference_rad: float = _unit("rad", default=math.nan)
+    liftoff_yaw_velocity_ratio: float = _unit("", default=math.nan)
     liftoff_path_deviation_m: float = _unit("m", default=math.nan)
     max_steer_correction_rad: float = _unit("rad", default=math.nan)
     max_yaw_rate_radps: float = _unit("rad/s", default=math.nan)
+    # steady-state circular driving (ISO 4138:2021; lsd_core.manoeuvres.steady_circle)
     understeer_gradient_degpg: float = _unit("deg/g", default=math.nan)
+    sideslip_gradient_degpg: float = _unit("deg/g", default=math.nan)
+    roll_gradient_degpg: float = _unit("deg/g", default=math.nan)
+    characteristic_speed_mps: float = _unit("m/s", default=math.nan)
+    critical_speed_mps: float = _unit("m/s", default=math.nan)
     lock_lateral_acceleration_mps2: float = _unit("m/s^2", default=math.nan)
     # each tyre's frictional work over the run, and the four together: the tyre-wear proxy
     # (lsd_core.tyre.friction_power_w); set for every run
@@ -410,12 +424,13 @@ def _slip_over_peak(car: VehicleConstants, tyre, aux, wheel: int) -> float:
 
 class DriverTask(NamedTuple):
     """What the driver is asked at a step: the car's own projection on the path ``where``
-    (s, lateral error, path heading, curvature), the target speed, and whether the throttle
-    has been released (the lift-off tests)."""
+    (s, lateral error, path heading, curvature), the target speed, whether the throttle
+    has been released and whether the gear is held (the lift-off tests)."""
 
     where: tuple[float, float, float, float]
     target_mps: float
     released: bool
+    holds_gear: bool
 
 
 @jit_inline
@@ -460,8 +475,9 @@ def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, st
     throttle, integral, cut = throttle_update(task.target_mps - speed, memory.speed_integral_m,
                                               dt_s, gains.speed_kp_per_mps, gains.speed_ki_per_m,
                                               gains.speed_integral_band_mps, scale)
-    gear = select_gear(memory.gear, 0.5 * (state[W_FL] + state[W_FR]), car.overall_ratios,
-                       gains.upshift_radps, gains.downshift_radps)
+    gear = memory.gear if task.holds_gear else select_gear(
+        memory.gear, 0.5 * (state[W_FL] + state[W_FR]), car.overall_ratios,
+        gains.upshift_radps, gains.downshift_radps)
     return (Commands(steer_cmd, throttle, car.overall_ratios[gear], math.nan),
             DriverState(gear, integral, error_integral, saturation, math.nan), cut)
 
@@ -555,7 +571,7 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
             break
         commands, new_memory, cut = _driver_step(
             path, gains, car, tyre, state, aux,
-            DriverTask(where, target, t >= man.release_time_s), dt, memory)
+            DriverTask(where, target, t >= man.release_time_s, man.holds_gear), dt, memory)
         clutch = _clutch_step(diff, state, aux, clutch, dt)
         commands = Commands(commands.steer_rad, commands.throttle, commands.overall_ratio,
                             clutch)
@@ -595,19 +611,40 @@ def _start(car: VehicleConstants, tyre: MagicFormula, diff: DiffModel, driver: D
     with the driver's integrals set so its first commands hold it (bumpless start)."""
     speed = manoeuvre.start_speed_mps
     try:
-        gear = max(starting_gear(speed / car.wheel_radius_m, car.overall_ratios,
-                                 driver.upshift_rpm), manoeuvre.lowest_gear)
+        gear = starting_gear(speed / car.wheel_radius_m, car.overall_ratios,
+                             driver.upshift_rpm)
     except ValueError as err:
         raise ParameterError(manoeuvre.start_speed_key, manoeuvre.start_value,
                              f"must give a speed the gearing reaches ({err})") from None
-    ratio = car.overall_ratios[gear]
-    state, throttle = steady_straight_state(car, tyre, speed, ratio)
+    starts: dict[int, tuple[np.ndarray, float]] = {}
+
+    def start_in(gear: int) -> tuple[np.ndarray, float]:
+        """The steady start in ``gear`` and the throttle that holds it (computed once)."""
+        if gear not in starts:
+            ratio = car.overall_ratios[gear]
+            state, throttle = steady_straight_state(car, tyre, speed, ratio)
+            try:
+                throttle = manoeuvre.start_state(car, tyre.coefficients, diff, state, ratio,
+                                                 throttle)
+            except ValueError as err:
+                raise ParameterError(manoeuvre.start_speed_key, manoeuvre.start_value,
+                                     f"must give a start the car can hold on this path ({err}: "
+                                     "beyond its steady limit)") from None
+            starts[gear] = state, throttle
+        return starts[gear]
+
+    def engine_speed_radps(gear: int) -> float:
+        state = start_in(gear)[0]
+        return car.overall_ratios[gear] * 0.5 * (state[W_FL] + state[W_FR])
+
     try:
-        throttle = manoeuvre.start_state(car, tyre.coefficients, diff, state, ratio, throttle)
+        gear = manoeuvre.start_gear(car, gear, engine_speed_radps)
+    except ParameterError:
+        raise
     except ValueError as err:
         raise ParameterError(manoeuvre.start_speed_key, manoeuvre.start_value,
-                             f"must give a start the car can hold on this path ({err}: "
-                             "beyond its steady limit)") from None
+                             f"must give a start the test's gear rule allows ({err})") from None
+    state, throttle = start_in(gear)
     if not 0.0 <= throttle <= 1.0:
         raise ParameterError(manoeuvre.start_speed_key, manoeuvre.start_value,
                              f"needs throttle {throttle:.2f} in gear {gear + 1} to hold on a "

@@ -306,6 +306,30 @@ def engine_torque_nm(c: VehicleConstants, engine_speed_radps: float, throttle: f
     return throttle * full + (1.0 - throttle) * coast
 
 
+def max_power_engine_speed_radps(c: VehicleConstants) -> float:
+    """The engine speed of the full-load curve's maximum power P = T(w) w (rad/s).
+
+    The map is linear between its points, so on each segment P is a quadratic in w whose
+    maximum is at a segment end or at its vertex w* = -a / (2 b) (T = a + b w, b < 0). The
+    speed "at the maximum power point" of ISO 9816:2018 clause 8.2 for this map.
+    """
+    speeds, torques = c.engine_speed_radps, c.engine_full_load_nm
+    best_w, best_p = speeds[0], speeds[0] * torques[0]
+    for i in range(len(speeds) - 1):
+        w0, w1, t0, t1 = speeds[i], speeds[i + 1], torques[i], torques[i + 1]
+        slope = (t1 - t0) / (w1 - w0)
+        candidates = [w1]
+        if slope < 0.0:
+            vertex = -(t0 - slope * w0) / (2.0 * slope)
+            if w0 < vertex < w1:
+                candidates.append(vertex)
+        for w in candidates:
+            power = w * (t0 + slope * (w - w0))
+            if power > best_p:
+                best_w, best_p = w, power
+    return best_w
+
+
 @jit_inline
 def case_torque_nm(c: VehicleConstants, overall_ratio: float, engine_torque: float) -> float:
     """Torque at the differential case: engine torque times the gearing, less the driveline

@@ -186,10 +186,12 @@ def _progress_line(row: dict[str, Any], overrides: dict[str, Any], sweep_dir: Pa
         jobs = f" (jobs 0-{int(total) - 1})" if total.isdigit() else " (jobs 0-?)"
     swept = " ".join(f"{k}={v}" for k, v in overrides.items())
     if row["status"] == "ok":
-        if math.isnan(row["manoeuvre_time_s"]):
-            outcome = f"limit {row['lateral_acceleration_limit_mps2']:.2f} m/s^2"
-        else:
+        if not math.isnan(row["manoeuvre_time_s"]):
             outcome = f"time {row['manoeuvre_time_s']:.3f} s"
+        elif not math.isnan(row["lateral_acceleration_limit_mps2"]):
+            outcome = f"limit {row['lateral_acceleration_limit_mps2']:.2f} m/s^2"
+        else:  # a test with neither (the lift-off): why it ended
+            outcome = row["end_reason"]
     else:
         outcome = row["error"]
     cache = " (cache hit)" if row["cache_hit"] else ""

@@ -23,7 +23,7 @@ from pipeline.report_tests import Section
 #: Setups listed beside the configured one: the quickest of the Pareto front.
 BEST_SHOWN = 6
 TIME, LIMIT, STABILITY, WORK = ("manoeuvre_time_s", "lateral_acceleration_limit_mps2",
-                                "liftoff_yaw_rate_ratio", "tyre_work_total_j")
+                                "liftoff_yaw_velocity_ratio", "tyre_work_total_j")
 
 
 def load(directory: Path) -> tuple[pd.DataFrame, dict, pd.DataFrame] | None:
@@ -132,7 +132,7 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
             + _html_table(["parameter", *weights.columns], rows)
             + figure_html(out, name, "Manoeuvre time against the tyres' frictional work (a) "
                           "and the skid pan limit (b), each trial coloured by its lift-off "
-                          "yaw-rate ratio; red rings: the Pareto front over all objectives; "
+                          "yaw velocity ratio; red rings: the Pareto front over all objectives; "
                           "star: the configured setup; open markers: the reference setups."))
     return Section([*paths], text)
 

@@ -9,6 +9,7 @@ and what they show for this car: docs/standard_tests.md.
 from __future__ import annotations
 
 import html
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,7 +17,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from lsd_core.manoeuvres.liftoff import power_off_reaction
+from lsd_core.manoeuvres.steady_circle import SteadyStateGradients
 from lsd_core.units import GRAVITY_MPS2, RPM_PER_RADPS
+from pipeline import storage
 from pipeline.report import (
     DIFF_COLOURS,
     Study,
@@ -62,37 +66,106 @@ def _html(title: str, intro: str, table: pd.DataFrame, digits: dict[str, int],
     return "\n".join(parts)
 
 
+#: ISO 9816's characteristic values as the report draws them: (summary name, label, the
+#: factor from SI to the plotted unit).
+LIFTOFF_VALUES = (
+    ("liftoff_mean_deceleration_mps2", "B.1 mean deceleration t0..tn (m/s^2)", 1.0),
+    ("liftoff_max_sideslip_rad", "B.2 max sideslip, 3 s (deg)", math.degrees(1.0)),
+    ("liftoff_max_sideslip_change_rad", "B.3 max sideslip - initial (deg)", math.degrees(1.0)),
+    ("liftoff_sideslip_change_rad", "B.4 sideslip change at tn (deg)", math.degrees(1.0)),
+    ("liftoff_path_radius_ratio", "B.5 path radius ratio R_tn / R_0", 1.0),
+    ("liftoff_yaw_angle_difference_rad", "B.6 yaw angle - reference (deg)", math.degrees(1.0)),
+    ("liftoff_yaw_velocity_ratio", "B.7 yaw velocity / reference", 1.0),
+    ("liftoff_path_deviation_m", "path deviation at tn (m, > 0 outwards)", 1.0),
+)
+
+
+def _liftoff_gears(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The runs in clause 8.2's gear (the lowest run at each differential and level) and the
+    second runs clause 8.2 asks for: a higher gear at a level whose next level's rule gear
+    is higher."""
+    level = runs["initial_lateral_acceleration_mps2"].round(1)
+    rule_gear = runs.groupby([runs["diff"], level])["liftoff_gear"].transform("min")
+    rule = runs[runs["liftoff_gear"] == rule_gear]
+    both = []
+    for _, rows in rule.groupby("diff"):
+        rows = rows.sort_values("initial_lateral_acceleration_mps2")
+        changes = rows["liftoff_gear"].diff().shift(-1) > 0
+        both += [(row["diff"], round(row["initial_lateral_acceleration_mps2"], 1))
+                 for _, row in rows[changes].iterrows()]
+    upper = runs[(runs["liftoff_gear"] > rule_gear)
+                 & pd.Series(list(zip(runs["diff"], level, strict=True)),
+                             index=runs.index).isin(both)]
+    return rule, upper
+
+
+def _reaction_frame(study: Study, runs: pd.DataFrame, response_s: float) -> pd.DataFrame:
+    """Annex B's values of ``runs`` at tn = t0 + ``response_s``, from their stored time
+    series and manoeuvre config (the summary holds only the first response time)."""
+    values = []
+    for _, row in runs.iterrows():
+        config = storage.read_provenance(Path(row["timeseries_path"]).parent)["config"]
+        man = config["manoeuvre"]
+        reaction = power_off_reaction(
+            {k: v.to_numpy() for k, v in study.series(row).items()}, man["hold_time_s"],
+            response_s, man["observation_period_s"], man["direction"])
+        values.append({f"liftoff_{k}": v for k, v in reaction._asdict().items()})
+    return runs.assign(**pd.DataFrame(values, index=runs.index))
+
+
+def _response_times(study: Study, runs: pd.DataFrame) -> list[float]:
+    """Every response time the runs' configs ask for, the first (the summary's) first."""
+    times: dict[float, None] = {}
+    for _, row in runs.iterrows():
+        config = storage.read_provenance(Path(row["timeseries_path"]).parent)["config"]
+        times.update(dict.fromkeys(config["manoeuvre"]["response_times_s"]))
+    return list(times)
+
+
+def _liftoff_figure(study: Study, runs: pd.DataFrame, out: Path, name: str,
+                    response_s: float) -> list[Path]:
+    """The standard's plots: each characteristic value against the initial lateral
+    acceleration, one line per differential in clause 8.2's gear, open markers for the
+    level before a gear change in the gear above."""
+    rule, upper = _liftoff_gears(runs)
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 4, figsize=(16, 7.5), constrained_layout=True)
+    for ax, (column, label, factor) in zip(axes.flat, LIFTOFF_VALUES, strict=True):
+        for diff in _diffs(rule):
+            colour = DIFF_COLOURS.get(diff)
+            rows = rule[rule["diff"] == diff].sort_values("initial_lateral_acceleration_mps2")
+            ax.plot(rows["initial_lateral_acceleration_mps2"], rows[column] * factor, "o-",
+                    ms=3, color=colour, label=diff)
+            extra = upper[upper["diff"] == diff]
+            ax.plot(extra["initial_lateral_acceleration_mps2"], extra[column] * factor, "o",
+                    ms=6, mfc="none", color=colour)
+        ax.set(xlabel="initial lateral acceleration a_Y,0 (m/s^2)", title=label)
+        ax.grid(alpha=0.3)
+    _legend(axes.flat[0], fontsize=7)
+    fig.suptitle(f"Lift-off in a turn, ISO 9816 constant radius: tn = t0 + {response_s:g} s "
+                 "(open markers: the level before a gear change, in the gear above)")
+    return _save(fig, study, out, name)
+
+
 def liftoff_section(study: Study, out: Path) -> Section | None:
-    """ISO 9816 plots (yaw-rate ratio and path deviation against the initial lateral
-    acceleration) and the traces at :data:`TRACE_LEVEL_MPS2`."""
+    """ISO 9816's plots (Annex B's values against the initial lateral acceleration) at each
+    response time the runs ask for, the traces at :data:`TRACE_LEVEL_MPS2` and the table."""
     runs = _ok_runs(study, "liftoff")
     if runs.empty:
         return None
     runs = runs.sort_values("initial_lateral_acceleration_mps2")
+    times = _response_times(study, runs)
+    paths, figures = [], {}
+    for i, response_s in enumerate(times):
+        name = "liftoff_reaction" if i == 0 else f"liftoff_reaction_{response_s:g}s"
+        frame = runs if i == 0 else _reaction_frame(study, runs, response_s)
+        paths += _liftoff_figure(study, frame, out, name, response_s)
+        figures[name] = (f"Annex B's characteristic values {response_s:g} s after the release "
+                         "against the initial lateral acceleration.")
     plt = _pyplot()
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    for diff in _diffs(runs):
-        rows = runs[runs["diff"] == diff]
-        ay = rows["initial_lateral_acceleration_mps2"]
-        ax_a.plot(ay, rows["liftoff_yaw_rate_ratio"], "o-", ms=3, color=DIFF_COLOURS.get(diff),
-                  label=diff)
-        ax_b.plot(ay, rows["liftoff_path_deviation_m"], "o-", ms=3, color=DIFF_COLOURS.get(diff),
-                  label=diff)
-    ax_a.axhline(1.0, color="0.5", lw=0.8)
-    ax_b.axhline(0.0, color="0.5", lw=0.8)
-    ax_a.set(xlabel="initial lateral acceleration (m/s^2)",
-             ylabel="yaw rate at t0 + 1 s / yaw rate at t0",
-             title="(a) yaw-rate ratio (> 1: tuck-in)")
-    ax_b.set(xlabel="initial lateral acceleration (m/s^2)",
-             ylabel="path deviation at t0 + 1 s (m, > 0 outwards)",
-             title="(b) path deviation")
-    for ax in (ax_a, ax_b):
-        _legend(ax, fontsize=7)
-    fig.suptitle("Lift-off in a turn, 40 m circle, ISO 9816 constant-radius method")
-    paths = _save(fig, study, out, "liftoff_reaction")
-
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    level = runs[np.isclose(runs["initial_lateral_acceleration_mps2"], TRACE_LEVEL_MPS2,
+    rule, _ = _liftoff_gears(runs)
+    level = rule[np.isclose(rule["initial_lateral_acceleration_mps2"], TRACE_LEVEL_MPS2,
                             atol=0.25)]
     for diff in _diffs(level):
         ts = study.series(level[level["diff"] == diff].iloc[0])
@@ -110,21 +183,25 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
         _legend(ax, fontsize=7)
     fig.suptitle(f"Lift-off at {TRACE_LEVEL_MPS2:g} m/s^2 initial lateral acceleration")
     paths += _save(fig, study, out, "liftoff_traces")
+    figures["liftoff_traces"] = (f"Yaw rate and steer through the release at "
+                                 f"{TRACE_LEVEL_MPS2:g} m/s^2, in clause 8.2's gear.")
 
-    table = runs[["diff", "initial_lateral_acceleration_mps2", "liftoff_yaw_rate_ratio",
-                  "liftoff_sideslip_change_rad", "liftoff_path_deviation_m"]]
-    digits = {"initial_lateral_acceleration_mps2": 2, "liftoff_yaw_rate_ratio": 3,
-              "liftoff_sideslip_change_rad": 4, "liftoff_path_deviation_m": 3}
+    columns = ["diff", "initial_lateral_acceleration_mps2", "liftoff_gear",
+               "liftoff_engine_speed_radps", *(c for c, _, _ in LIFTOFF_VALUES)]
+    table = runs[columns].sort_values(["diff", "initial_lateral_acceleration_mps2",
+                                       "liftoff_gear"])
+    digits = {"initial_lateral_acceleration_mps2": 2, "liftoff_gear": 0,
+              "liftoff_engine_speed_radps": 1, **{c: 4 for c, _, _ in LIFTOFF_VALUES}}
     paths += write_table_files(table, out, "liftoff", digits)
     return Section(paths, _html(
         "Lift-off in a turn (ISO 9816)",
-        "Steady on a 40 m circle in second gear, the throttle released at t0 with the steering "
-        "held; the reaction 1 s later. Sideslip change > 0: the rear steps out; path deviation "
-        "> 0: the car runs wide.", table, digits,
-        {"liftoff_reaction": "Yaw-rate ratio and path deviation 1 s after the release against "
-                             "the initial lateral acceleration.",
-         "liftoff_traces": f"Yaw rate and steer through the release at "
-                           f"{TRACE_LEVEL_MPS2:g} m/s^2."}, out))
+        "Steady on a 40 m circle in the gear of clause 8.2 (the lowest but first that keeps "
+        "the engine at most 80 % of its maximum-power speed), the throttle released at t0 "
+        "with the steering and gear held; Annex B's characteristic values at tn, against the "
+        "reference motion (the initial circle at the actual speed). Sideslip > 0: the body "
+        "points into the turn (the rear out); yaw angle difference and yaw velocity ratio "
+        "above 0 and 1: tuck-in; path deviation > 0: the car runs wide.", table, digits,
+        figures, out))
 
 
 def split_mu_section(study: Study, out: Path) -> Section | None:
@@ -163,7 +240,7 @@ def steady_circle_section(study: Study, out: Path) -> Section | None:
     if runs.empty:
         return None
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4), constrained_layout=True)
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4), constrained_layout=True)
     for diff in _diffs(runs):
         ts = study.series(runs[runs["diff"] == diff].iloc[0])
         ts = ts[ts["time_s"] >= 2.0]
@@ -173,27 +250,33 @@ def steady_circle_section(study: Study, out: Path) -> Section | None:
                      color=DIFF_COLOURS.get(diff), label=diff)
         axes[1].plot(ay, np.degrees(ts["sideslip_rad"] * sign), color=DIFF_COLOURS.get(diff),
                      label=diff)
+        axes[2].plot(ay, np.degrees(ts["roll_rad"] * sign), color=DIFF_COLOURS.get(diff),
+                     label=diff)
         dw = (ts["wheel_speed_fl_radps"] - ts["wheel_speed_fr_radps"]) * -sign
-        axes[2].plot(ay, dw * RPM_PER_RADPS, color=DIFF_COLOURS.get(diff), label=diff)
+        axes[3].plot(ay, dw * RPM_PER_RADPS, color=DIFF_COLOURS.get(diff), label=diff)
     labels = (("road wheel angle (deg)", "(a) steer"),
               ("sideslip (deg, > 0 nose out)", "(b) body sideslip"),
-              ("outer - inner front wheel speed (rpm)", "(c) front wheel speed difference"))
+              ("roll angle (deg, > 0 out of the turn)", "(c) body roll"),
+              ("outer - inner front wheel speed (rpm)", "(d) front wheel speed difference"))
     for ax, (ylabel, title) in zip(axes, labels, strict=True):
         ax.set(xlabel="lateral acceleration (m/s^2)", ylabel=ylabel, title=title)
         ax.set_xlim(left=0.0)
         _legend(ax, fontsize=7)
     fig.suptitle("Steady-state circular driving, 40 m radius, ISO 4138 constant radius")
     paths = _save(fig, study, out, "steady_circle")
-    table = runs[["diff", "understeer_gradient_degpg", "lateral_acceleration_limit_mps2"]]
-    digits = {"understeer_gradient_degpg": 3, "lateral_acceleration_limit_mps2": 2}
+    values = [*SteadyStateGradients._fields, "lateral_acceleration_limit_mps2"]
+    table = runs[["diff", *values]]
+    digits = dict.fromkeys(values, 3)
     paths += write_table_files(table, out, "steady_circle", digits)
     return Section(paths, _html(
         "Steady-state circular driving (ISO 4138)",
-        f"Speed raised at 0.1 m/s^2 on a 40 m circle; the understeer gradient is the slope of "
-        f"the road wheel angle against lateral acceleration over 1-4 m/s^2 (deg per "
-        f"{GRAVITY_MPS2:g} m/s^2).", table, digits,
-        {"steady_circle": "Steer, sideslip and front wheel speed difference against lateral "
-                          "acceleration."}, out))
+        f"Speed raised at 0.1 m/s^2 on a 40 m circle. ISO 4138's steady-state values are the "
+        f"slopes against lateral acceleration over 1-4 m/s^2 (deg per {GRAVITY_MPS2:g} m/s^2, "
+        f"a left turn's signs) of the road wheel angle (the understeer gradient), the body "
+        f"sideslip and the roll angle, and the characteristic speed of an understeering car "
+        f"(the critical speed of an oversteering one) from the steer line.", table, digits,
+        {"steady_circle": "Steer, sideslip, roll and front wheel speed difference against "
+                          "lateral acceleration."}, out))
 
 
 SECTIONS: tuple[Callable[[Study, Path], Section | None], ...] = (

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 
+from lsd_core.vehicle import VehicleConstants
 from pipeline.build import RunInputs, compose_inputs
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -26,6 +27,14 @@ GRIP = ("tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45")
 def inputs(*overrides: str) -> RunInputs:
     """The composed default inputs with the test tyre and ``overrides``."""
     return compose_inputs(*GRIP, *overrides)
+
+
+def car_constants(run_inputs: RunInputs) -> VehicleConstants:
+    """The car of ``run_inputs`` as the compiled loop reads it (as lsd_core.simulate builds
+    it)."""
+    return run_inputs.vehicle.constants(run_inputs.tyre.unloaded_radius_m,
+                                        run_inputs.tyre.vx_low_mps,
+                                        run_inputs.driver.steer_time_constant_s)
 
 
 def run(args, tmp_path, check=True, timeout=600, **popen):

@@ -6,7 +6,8 @@ Not part of the test run (pytest collects ``test_*.py`` only). Each mutation rep
 exact snippet of the source (it must occur exactly once) in a scratch copy of the tracked
 files, runs the tests that could see it (the physics tests, or the store tests for a store
 bug; never ``tests/regression/``, which pins this car's own outputs) and lists the tests that
-failed. The list covers every equation of docs/equations.md and the kinds of bug of issue 13.
+failed. The list covers every equation of docs/equations.md and the kinds of bug a
+simulation study meets (signs, units, state, stored results).
 A mutation no test catches is a gap in the tests. Writes ``report.md`` and ``report.json``.
 """
 
@@ -34,7 +35,7 @@ STORE = ["tests/test_pipeline.py", "tests/test_faults.py"]
 
 class Mutation(NamedTuple):
     name: str
-    equation: str  # the docs/equations.md row (or issue 13 bug kind) it breaks
+    equation: str  # the docs/equations.md row (or the kind of bug) it breaks
     path: str
     old: str
     new: str
@@ -47,7 +48,7 @@ LO = "lsd_core/manoeuvres/liftoff.py"
 T, VE, DR, PA, S = ("lsd_core/tyre.py", "lsd_core/vehicle.py", "lsd_core/driver.py",
                     "lsd_core/path.py", "lsd_core/simulate.py")
 MUTATIONS = [
-    # the differentials and tests beyond the paper (issue 15)
+    # the differentials and tests beyond the paper
     Mutation("torque bias ratio as a fraction", "torque bias ratio", TO,
              "(torque_bias_ratio - 1.0) / (\n        torque_bias_ratio + 1.0)",
              "(torque_bias_ratio - 1.0) / (\n        torque_bias_ratio + 0.0)"),
@@ -65,8 +66,22 @@ MUTATIONS = [
     Mutation("lift-off keeps steering", "lift-off: steer held", S,
              "return (Commands(held, 0.0,", "return (Commands(held + 0.001 * state[R], 0.0,"),
     Mutation("lift-off reads at t0", "lift-off: reaction at t0 + 1 s", LO,
-             "t0, t1 = self.hold_time_s, self.hold_time_s + self.response_time_s",
-             "t0, t1 = self.hold_time_s, self.hold_time_s + 0.1 * self.response_time_s"),
+             "t0, tn = release_time_s, release_time_s + response_time_s",
+             "t0, tn = release_time_s, release_time_s + 0.1 * response_time_s"),
+    Mutation("lift-off reference at the initial speed", "lift-off: reference motion", LO,
+             "ref_rate = at(yaw_rate, t0) * np.interp(ref_t, t, speed) / v0",
+             "ref_rate = at(yaw_rate, t0) + 0.0 * ref_t"),
+    Mutation("lift-off sideslip maximum over the whole run", "lift-off: observation period",
+             LO, "window = (t >= t0) & (t <= t0 + observation_period_s)", "window = t >= t0"),
+    Mutation("lift-off gear free to shift", "lift-off: clause 8.2 gear", S,
+             "gear = memory.gear if task.holds_gear else select_gear(",
+             "gear = memory.gear if False else select_gear("),
+    Mutation("lift-off gear without the engine speed rule", "lift-off: clause 8.2 gear", LO,
+             "if engine_speed_radps(g) <= limit), None)", "if g > 0), None)"),
+    Mutation("steady circle roll gradient of the steer", "ISO 4138 steady-state values",
+             "lsd_core/manoeuvres/steady_circle.py",
+             'roll_gradient_degpg=line("roll_rad")[0],',
+             'roll_gradient_degpg=line("road_wheel_angle_rad")[0],'),
     # differentials
     Mutation("mean radius 1/2", "Eqs. 1-2 friction radius", P,
              "return (2.0 / 3.0) * (r_outer_m**3", "return 0.5 * (r_outer_m**3"),

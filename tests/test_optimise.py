@@ -17,7 +17,7 @@ from helpers import ROOT, run, summary
 CORNER_ONLY = [
     "+experiment=optimise_plate", "~optimise.manoeuvres.skidpan", "~optimise.manoeuvres.liftoff",
     "~optimise.objectives.lateral_acceleration_limit_mps2",
-    "~optimise.objectives.liftoff_yaw_rate_ratio", "~optimise.objectives.tyre_work_total_j",
+    "~optimise.objectives.liftoff_yaw_velocity_ratio", "~optimise.objectives.tyre_work_total_j",
     "~hydra.sweeper.params", "diff.ramp_angle_drive_deg=interval(30.0, 80.0)",
     "hydra.sweeper.sampler.name=tpe", "hydra.sweeper.n_jobs=4"]
 
@@ -45,9 +45,9 @@ def test_bad_search_space_or_objective_is_one_line_before_any_trial(tmp_path):
          "config)"),
         ("+optimise.objectives.bogus_s={manoeuvre: corner, direction: minimize}",
          "error: optimise.objectives.bogus_s: unknown objective; known are"),
-        ("optimise.objectives.liftoff_yaw_rate_ratio.manoeuvre=corner",
-         "error: optimise.objectives.liftoff_yaw_rate_ratio.manoeuvre=corner: that manoeuvre "
-         "does not produce liftoff_yaw_rate_ratio; it gives peak_lateral_acceleration_mps2"),
+        ("optimise.objectives.liftoff_yaw_velocity_ratio.manoeuvre=corner",
+         "error: optimise.objectives.liftoff_yaw_velocity_ratio.manoeuvre=corner: that manoeuvre "
+         "does not produce liftoff_yaw_velocity_ratio; it gives peak_lateral_acceleration_mps2"),
         ("hydra.sweeper.sampler.crossover=bogus",
          "error: hydra.sweeper.sampler.crossover=bogus: must be one of sbx, uniform"),
         ("+optimise.references.mine=['diff=vc']",

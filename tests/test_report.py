@@ -266,7 +266,7 @@ def test_report_sections_of_the_standard_tests(standard_tests):
         assert f"{name}.png" in written
     out = standard_tests / "report"
     for test, column in (("split_mu", "manoeuvre_time_s"),
-                         ("liftoff", "liftoff_yaw_rate_ratio"),
+                         ("liftoff", "liftoff_yaw_velocity_ratio"),
                          ("steady_circle", "understeer_gradient_degpg")):
         stored = pq.read_table(standard_tests / test / "summary.parquet").to_pandas()
         table = pd.read_csv(out / f"{test}.csv")

@@ -146,7 +146,7 @@ def test_plate_and_vcp_lock_near_12_mps2_on_the_skidpan(skidpans, diff):
 
 def test_table1_cells_within_the_acceptance_band(corners):
     """Table 1: at least 24 of 30 cells within 0.010 s / 0.15 m/s^2 and every cell within
-    0.03 s / 0.4 m/s^2 (issue 14)."""
+    0.03 s / 0.4 m/s^2."""
     residuals = [(getattr(corners[t.diff, t.speed_mps].summary, t.metric) - t.value)
                  / TOLERANCES[t.metric] for t in read_targets(REFERENCE_DIR / "paper_table1.csv")]
     assert len(residuals) == 30

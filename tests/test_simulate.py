@@ -7,7 +7,7 @@ from dataclasses import asdict
 
 import numpy as np
 import pytest
-from helpers import BOOK, inputs
+from helpers import BOOK, car_constants, inputs
 
 from lsd_core.channels import NAMES as CHANNELS
 from lsd_core.differential import STUCK
@@ -269,8 +269,7 @@ def test_one_integration_step_is_classical_rk4():
     """The step is RK4 (Butcher tableau 0, 1/2, 1/2, 1; weights 1/6, 1/3, 1/3, 1/6) with the
     driver's commands and the lock mode held: rebuilt here from the derivative function."""
     run_in = inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
-    car = run_in.vehicle.constants(run_in.tyre.unloaded_radius_m, run_in.tyre.vx_low_mps,
-                                   run_in.driver.steer_time_constant_s)
+    car = car_constants(run_in)
     state, _ = steady_straight_state(car, run_in.tyre, 27.5, car.overall_ratios[3])
     state[VY], state[R], state[STEER] = -0.3, 0.2, 0.04
     tyre, diff, dt = run_in.tyre.coefficients, run_in.diff.model(), 0.0025

@@ -1,20 +1,27 @@
 """The tests beyond the paper: the torque-sensing and the controlled differential, split
-friction, lift-off in a turn and the steady-state circle (issue 15)."""
+friction, lift-off in a turn (ISO 9816) and the steady-state circle (ISO 4138)."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import inputs
+from helpers import car_constants, inputs
+from omegaconf import OmegaConf
 
 from lsd_core.differential import clutch_actuator_torque_nm, clutch_torque_command_nm
 from lsd_core.differentials.torsen import TorsenParams
+from lsd_core.manoeuvres.liftoff import ENGINE_SPEED_FRACTION_OF_MAX_POWER, power_off_reaction
 from lsd_core.params import ParameterError
 from lsd_core.simulate import SUMMARY_NUMBERS, summary_numbers
 from lsd_core.tyre import mf_forces, mounted_tyre_forces, road_tyre_forces
 from lsd_core.units import GRAVITY_MPS2
+from lsd_core.vehicle import max_power_engine_speed_radps
+from pipeline.sweeper import parse_override
+
+ROOT = Path(__file__).resolve().parent.parent
 
 TBR_DRIVE = 2.1  # conf/diff/torsen.yaml
 #: the plate differential as the controlled one's map, with no extra terms and no lag
@@ -212,15 +219,155 @@ def test_a_coast_ramp_that_locks_harder_tucks_in_less(liftoffs):
     in coast brakes the outer wheel more and resists the lift-off yaw: a smaller yaw-rate
     ratio than open, and the car runs wider."""
     plate, open_ = liftoffs["plate"].summary, liftoffs["open"].summary
-    assert plate.liftoff_yaw_rate_ratio < open_.liftoff_yaw_rate_ratio - 0.02
+    assert plate.liftoff_yaw_velocity_ratio < open_.liftoff_yaw_velocity_ratio - 0.02
     assert plate.liftoff_path_deviation_m > open_.liftoff_path_deviation_m + 0.1
+
+
+def _slowing_car(direction: int, yaw_rate_radps, sideslip_rad=lambda t: 0.02 + 0.0 * t,
+                 v0_mps: float = 20.0, decel_mps2: float = 1.5, t0_s: float = 3.0,
+                 dt_s: float = 0.005) -> dict[str, np.ndarray]:
+    """Channels of a car running at v0 until t0, then slowing at ``decel_mps2``, whose yaw
+    rate is ``yaw_rate_radps(t, v)`` (a left turn's sign; mirrored for ``direction`` -1),
+    its heading the yaw rate's integral and its sideslip ``sideslip_rad(t)`` (a left turn's
+    sign, ISO 8855: < 0 with the nose in)."""
+    t = np.arange(0.0, t0_s + 4.0 + dt_s / 2, dt_s)
+    speed = v0_mps - decel_mps2 * np.clip(t - t0_s, 0.0, None)
+    rate = direction * yaw_rate_radps(t, speed)
+    heading = np.concatenate(([0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * dt_s)))
+    return {"time_s": t, "speed_mps": speed, "yaw_rate_radps": rate, "heading_rad": heading,
+            "sideslip_rad": direction * sideslip_rad(t), "path_error_m": np.zeros_like(t)}
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_a_car_that_keeps_its_circle_while_slowing_reads_the_reference(direction):
+    """ISO 9816 Annex B against a car on its initial 40 m circle slowing at 1.5 m/s^2: the
+    reference motion is the circle at the actual speed, so the yaw velocity and path radius
+    ratios are 1, the yaw angle difference and the sideslip changes 0, and the mean
+    deceleration is the car's."""
+    channels = _slowing_car(direction, lambda t, v: v / 40.0)
+    reaction = power_off_reaction(channels, 3.0, 1.0, 3.0, direction)
+    assert reaction.yaw_velocity_ratio == pytest.approx(1.0, abs=0.002)
+    assert reaction.path_radius_ratio == pytest.approx(1.0, abs=0.002)
+    assert reaction.yaw_angle_difference_rad == pytest.approx(0.0, abs=1e-6)
+    assert reaction.mean_deceleration_mps2 == pytest.approx(1.5, rel=1e-9)
+    assert reaction.sideslip_change_rad == pytest.approx(0.0, abs=1e-12)
+    assert reaction.max_sideslip_change_rad == pytest.approx(0.0, abs=1e-12)
+    assert reaction.max_sideslip_rad == pytest.approx(-0.02, abs=1e-12)  # nose out: < 0
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_a_car_that_holds_its_yaw_rate_while_slowing_tucks_in_by_the_known_amounts(direction):
+    """Yaw rate held at v0 / R while the speed falls (v = v0 - a tau): the yaw velocity ratio
+    is v0 / v_tn, the path radius ratio v_tn / v0 and the yaw angle difference the integral of
+    r0 (1 - v / v0), r0 a tau^2 / (2 v0). A sideslip bump of 0.05 rad into the turn 2 s after
+    the release is the observation period's maximum; a larger one at 3.5 s lies beyond it."""
+    v0, a, radius = 20.0, 1.5, 40.0
+
+    def bumps(t):
+        return (0.02 - 0.05 * np.exp(-((t - 5.0) / 0.1) ** 2)
+                - 0.2 * np.exp(-((t - 6.5) / 0.1) ** 2))
+
+    channels = _slowing_car(direction, lambda t, v: v0 / radius + 0.0 * t, bumps, v0, a)
+    for tau in (0.5, 1.0, 1.5):
+        reaction = power_off_reaction(channels, 3.0, tau, 3.0, direction)
+        vn = v0 - a * tau
+        assert reaction.yaw_velocity_ratio == pytest.approx(v0 / vn, rel=1e-9)
+        assert reaction.path_radius_ratio == pytest.approx(vn / v0, rel=1e-6)
+        assert reaction.yaw_angle_difference_rad == pytest.approx(
+            v0 / radius * a * tau**2 / (2.0 * v0), rel=1e-9)
+    reaction = power_off_reaction(channels, 3.0, 1.0, 3.0, direction)
+    assert reaction.max_sideslip_rad == pytest.approx(0.05 - 0.02, abs=1e-4)
+    assert reaction.max_sideslip_change_rad == pytest.approx(0.05, abs=1e-4)
+
+
+def test_max_power_engine_speed_is_the_power_curve_peak():
+    """A linear torque segment T = a + b w has its power peak at w = -a / (2 b) when that lies
+    inside it: the default map's 255 -> 225 N m over 7,500-8,500 rpm peaks at 8,000 rpm; a
+    map whose power rises to its last point peaks there."""
+    car = car_constants(inputs())
+    assert max_power_engine_speed_radps(car) * 30.0 / math.pi == pytest.approx(8000.0, rel=1e-12)
+    rising = car._replace(engine_full_load_nm=(150.0, 230.0, 265.0, 270.0, 260.0, 250.0))
+    assert max_power_engine_speed_radps(rising) == car.engine_speed_radps[-1]
+
+
+def _preset_values(key: str) -> list:
+    """The values ``conf/experiment/liftoff.yaml`` sweeps ``key`` over."""
+    params = OmegaConf.load(ROOT / "conf/experiment/liftoff.yaml").hydra.sweeper.params
+    return [v for v in parse_override(f"{key}={params[key]}").sweep_iterator()]
+
+
+@pytest.mark.parametrize("diff", ["open", "locked", "vcp"])
+def test_liftoff_gear_follows_clause_8_2_at_every_level_of_the_preset(diff):
+    """ISO 9816 clause 8.2 at each level of +experiment=liftoff: at t0 the gear is not first,
+    the engine runs at most 80 % of its maximum-power speed, and the gear below would not
+    (or is first); the gear is held all through the run. The preset runs every level in the
+    gear above as well, so the level before any gear change is run in both gears."""
+    assert sorted(_preset_values("manoeuvre.gear_above_rule")) == [0, 1]
+    gears = []
+    for level in _preset_values("manoeuvre.initial_lateral_acceleration_mps2"):
+        for above in (0, 1):
+            run_inputs = inputs(f"diff={diff}", "manoeuvre=liftoff",
+                                f"manoeuvre.initial_lateral_acceleration_mps2={level}",
+                                f"manoeuvre.gear_above_rule={above}")
+            result = run_inputs.simulate()
+            car, summary = car_constants(run_inputs), result.summary
+            limit = ENGINE_SPEED_FRACTION_OF_MAX_POWER * max_power_engine_speed_radps(car)
+            gear = int(summary.liftoff_gear)
+            assert summary.status == "ok" and np.ptp(result.channels["gear"]) == 0
+            assert gear >= 2 and summary.liftoff_engine_speed_radps <= limit
+            if above == 0:
+                below = summary.liftoff_engine_speed_radps * car.overall_ratios[gear - 2] \
+                    / car.overall_ratios[gear - 1]
+                assert gear == 2 or below > limit
+                gears.append(gear)
+            else:
+                assert gear == gears[-1] + 1
+    assert gears == sorted(gears)  # never a lower gear at a higher level
+
+
+def test_steady_circle_sideslip_and_roll_gradients_are_the_linear_values():
+    """The ISO 4138 sideslip and roll angle gradients at the lowest lateral accelerations
+    (0.7-2 m/s^2) against the linear two-track model (tyre without its ply-steer offsets):
+    d(beta)/d(a_y) = -m l_f / (L C_r) (the steady turn's sideslip beta = l_r / R - alpha_r,
+    Gillespie, *Fundamentals of Vehicle Dynamics*, Ch. 6, at constant radius; C_r the rear
+    axle's cornering stiffness) and d(phi)/d(a_y) =
+    m_s h_s / (K_phi - m_s h_s g) (the steady roll of lsd_core.vehicle, no wheel lifted);
+    within 3 % and 1 % (the sideslip line bends with the load transfer's loss of rear axle
+    stiffness already below 2 m/s^2: it reads 1.8 % steeper). The characteristic speed
+    follows from the understeer gradient: v_ch^2 = L / K."""
+    run_inputs = inputs("diff=open", "manoeuvre=steady_circle", "+tyre.scaling.LHY=0",
+                        "+tyre.scaling.LVY=0", "manoeuvre.linear_range_mps2=[0.7,2.0]")
+    summary = run_inputs.simulate().summary
+    car, p = car_constants(run_inputs), run_inputs.tyre.coefficients
+    rear_load = car.mass_kg * GRAVITY_MPS2 * car.cg_to_front_m / car.wheelbase_m
+    alpha = np.array([-1e-4, 1e-4])
+    fy = mf_forces(p, np.full(2, rear_load / 2.0), np.zeros(2), alpha)[1]
+    c_rear = 2.0 * abs(fy[1] - fy[0]) / 2e-4
+    sideslip = -car.mass_kg * car.cg_to_front_m / (car.wheelbase_m * c_rear)
+    ms_hs = car.sprung_mass_kg * car.sprung_height_above_axis_m
+    roll_stiffness = car.roll_stiffness_front_nmprad + car.roll_stiffness_rear_nmprad
+    roll = ms_hs / (roll_stiffness - ms_hs * GRAVITY_MPS2)
+    assert summary.sideslip_gradient_degpg == pytest.approx(
+        math.degrees(sideslip * GRAVITY_MPS2), rel=0.03)
+    assert summary.roll_gradient_degpg == pytest.approx(
+        math.degrees(roll * GRAVITY_MPS2), rel=0.01)
+    understeer = math.radians(summary.understeer_gradient_degpg) / GRAVITY_MPS2
+    assert summary.characteristic_speed_mps == pytest.approx(
+        math.sqrt(car.wheelbase_m / understeer), rel=0.02)
+    assert math.isnan(summary.critical_speed_mps)
 
 
 @pytest.mark.parametrize(("overrides", "key"), [
     (("manoeuvre=liftoff", "manoeuvre.initial_lateral_acceleration_mps2=17"),
      "manoeuvre.initial_lateral_acceleration_mps2=17.0: must give a start the car can hold"),
-    (("manoeuvre=liftoff", "manoeuvre.run_after_release_s=0.5"),
-     "manoeuvre.run_after_release_s=0.5: must be"),
+    (("manoeuvre=liftoff", "manoeuvre.run_after_release_s=2.5"),
+     "manoeuvre.run_after_release_s=2.5: must be between 3 and 10 s (at least the longest"),
+    (("manoeuvre=liftoff", "manoeuvre.response_times_s=[1.0,0]"),
+     "manoeuvre.response_times_s=[1.0, 0.0]: must be one or more times"),
+    (("manoeuvre=liftoff", "manoeuvre.gear_above_rule=5"),
+     "manoeuvre.gear_above_rule=5: must be at most 4 here: clause 8.2 chooses gear 2 of 6"),
+    (("manoeuvre=liftoff", "manoeuvre.gear_above_rule=6"),
+     "manoeuvre.gear_above_rule=6: must be a whole number of gears, 0 to 5"),
     (("manoeuvre=split_mu", "manoeuvre.low_friction_scale=1.2"),
      "manoeuvre.low_friction_scale=1.2: must be between 0 and 1"),
     (("manoeuvre=steady_circle", "manoeuvre.linear_range_mps2=[4.0,1.0]"),
@@ -248,6 +395,7 @@ def test_each_manoeuvre_sets_the_numbers_it_declares(split_mu, liftoffs):
         assert result.summary.status == "ok", kind
         declared = set(summary_numbers(runs[kind].manoeuvre))
         finite = {n for n in SUMMARY_NUMBERS if math.isfinite(getattr(result.summary, n))}
-        assert finite == declared, kind
+        # an understeering car has a characteristic speed, not a critical one
+        assert finite == declared - {"critical_speed_mps"}, kind
     assert "manoeuvre_time_s" not in summary_numbers(runs["liftoff"].manoeuvre)
-    assert "liftoff_yaw_rate_ratio" not in summary_numbers(runs["corner"].manoeuvre)
+    assert "liftoff_yaw_velocity_ratio" not in summary_numbers(runs["corner"].manoeuvre)

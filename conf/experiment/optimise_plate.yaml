@@ -1,7 +1,7 @@
 # @package _global_
 # Plate differential setup search: preload and ramp angles against the corner time at 28 m/s,
-# the skid pan limit, the lift-off reaction at 12 m/s^2 and the tyres' frictional work (issue
-# 18). python -m pipeline.optimise -m +experiment=optimise_plate
+# the skid pan limit, the lift-off reaction at 12 m/s^2 and the tyres' frictional work.
+# python -m pipeline.optimise -m +experiment=optimise_plate
 defaults:
   - override /diff: plate
 
@@ -15,7 +15,7 @@ optimise:
   objectives:
     manoeuvre_time_s: {manoeuvre: corner, direction: minimize}
     lateral_acceleration_limit_mps2: {manoeuvre: skidpan, direction: maximize}
-    liftoff_yaw_rate_ratio: {manoeuvre: liftoff, direction: minimize}   # > 1: tuck-in
+    liftoff_yaw_velocity_ratio: {manoeuvre: liftoff, direction: minimize}   # > 1: tuck-in
     tyre_work_total_j: {manoeuvre: corner, direction: minimize}
   # The setups the best are shown beside, run once per study on the same manoeuvres: each its
   # label in the report and its overrides onto the composed config. Here the paper's plate, VC

@@ -1,6 +1,6 @@
 # @package _global_
 # Torque-sensing differential setup search: drive and coast torque bias ratios, against the
-# same objectives as optimise_plate (issue 18). python -m pipeline.optimise -m
+# same objectives as optimise_plate. python -m pipeline.optimise -m
 # +experiment=optimise_torsen
 defaults:
   - optimise_plate

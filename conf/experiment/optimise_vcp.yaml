@@ -1,6 +1,6 @@
 # @package _global_
 # VCP differential setup search: the plate's preload and drive ramp with the viscous
-# coupling's fluid, against the same objectives as optimise_plate (issue 18).
+# coupling's fluid, against the same objectives as optimise_plate.
 # python -m pipeline.optimise -m +experiment=optimise_vcp
 defaults:
   - optimise_plate
