@@ -39,9 +39,9 @@ paper-table1: $(STAMP)
 paper-skidpan: $(STAMP)
 	-$(BIN)/python run.py -m +experiment=skidpan hydra.sweep.dir=$(STUDY)/skidpan $(SWEEP_ARGS)
 
-results: run  ## the paper study, then the README's figures into docs/results/
+results: run  ## the paper study, then the README's figure into docs/results/
 	mkdir -p docs/results
-	cp $(STUDY)/report/fig06.png $(STUDY)/report/fig10.png docs/results/
+	cp $(STUDY)/report/fig10.png docs/results/
 
 STANDARD := outputs/standard
 

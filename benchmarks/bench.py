@@ -1,4 +1,4 @@
-"""Benchmark suite: ``python benchmarks/bench.py [--quick] [--out DIR]`` (see the README).
+"""Benchmark suite: ``python benchmarks/bench.py [--quick] [--out DIR]`` (see docs/benchmarks.md).
 
 1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up;
 2. whole process: ``python run.py`` for that run, cold, split into import, composition,

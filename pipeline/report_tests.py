@@ -99,7 +99,7 @@ def _liftoff_gears(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     return rule, upper
 
 
-def _reaction_frame(study: Study, runs: pd.DataFrame, response_s: float) -> pd.DataFrame:
+def reaction_at(study: Study, runs: pd.DataFrame, response_s: float) -> pd.DataFrame:
     """Annex B's values of ``runs`` at tn = t0 + ``response_s``, from their stored time
     series and manoeuvre config (the summary holds only the first response time)."""
     values = []
@@ -158,7 +158,7 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
     paths, figures = [], {}
     for i, response_s in enumerate(times):
         name = "liftoff_reaction" if i == 0 else f"liftoff_reaction_{response_s:g}s"
-        frame = runs if i == 0 else _reaction_frame(study, runs, response_s)
+        frame = runs if i == 0 else reaction_at(study, runs, response_s)
         paths += _liftoff_figure(study, frame, out, name, response_s)
         figures[name] = (f"Annex B's characteristic values {response_s:g} s after the release "
                          "against the initial lateral acceleration.")

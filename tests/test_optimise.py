@@ -175,3 +175,35 @@ def test_reference_labels_and_a_study_stored_before_them():
     assert list(reference_labels(labelled)) == ["paper's plate", "x"]
     assert list(reference_labels(labelled.drop(columns="label"))) == ["plate", "mine"]
     assert reference_labels(pd.DataFrame()).empty
+
+
+#: What "better" is for each number an optimisation preset may target: a quicker corner, a
+#: higher skid pan limit, a calmer lift-off (less tuck-in: a lower ISO 9816 yaw velocity
+#: ratio), less tyre work.
+BETTER = {"manoeuvre_time_s": "minimize", "lateral_acceleration_limit_mps2": "maximize",
+          "liftoff_yaw_velocity_ratio": "minimize", "tyre_work_total_j": "minimize"}
+
+
+def test_each_preset_optimises_each_number_the_way_that_is_better():
+    """Every objective of every optimisation preset, as composed (a preset may inherit
+    another's objectives), points the way its number is better, on the manoeuvre that
+    produces it."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from pipeline.schema import register
+
+    register()  # the structured schemas, as the optimiser does
+    producers = {"manoeuvre_time_s": "corner", "lateral_acceleration_limit_mps2": "skidpan",
+                 "liftoff_yaw_velocity_ratio": "liftoff", "tyre_work_total_j": "corner"}
+    presets = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("optimise_*.yaml"))
+    assert presets == ["optimise_plate", "optimise_torsen", "optimise_vcp"]
+    for preset in presets:
+        GlobalHydra.instance().clear()
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+            cfg = compose("optimise", overrides=[f"+experiment={preset}"])
+        objectives = cfg.optimise.objectives
+        assert set(objectives) == set(BETTER), preset
+        for number, objective in objectives.items():
+            assert objective.direction == BETTER[number], (preset, number)
+            assert objective.manoeuvre == producers[number], (preset, number)

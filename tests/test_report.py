@@ -17,7 +17,8 @@ import pyarrow.parquet as pq
 import pytest
 from nbclient import NotebookClient
 
-from pipeline import report, storage
+from pipeline import report, report_tests, storage
+from pipeline.build import compose_inputs
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURES = ("fig02", "fig03", "fig04", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11")
@@ -251,8 +252,8 @@ def standard_tests(tmp_path_factory):
     run_py("run.py", "-m", "diff=open,torsen", "manoeuvre=split_mu", store,
            f"hydra.sweep.dir={tmp / 'split_mu'}")
     run_py("run.py", "-m", "diff=open,locked", "manoeuvre=liftoff",
-           "manoeuvre.initial_lateral_acceleration_mps2=6,12", store,
-           f"hydra.sweep.dir={tmp / 'liftoff'}")
+           "manoeuvre.initial_lateral_acceleration_mps2=6,12",
+           "manoeuvre.response_times_s=[1.0,0.5]", store, f"hydra.sweep.dir={tmp / 'liftoff'}")
     run_py("run.py", "-m", "diff=open", "manoeuvre=steady_circle", store,
            f"hydra.sweep.dir={tmp / 'steady_circle'}")
     return tmp
@@ -271,6 +272,24 @@ def test_report_sections_of_the_standard_tests(standard_tests):
         stored = pq.read_table(standard_tests / test / "summary.parquet").to_pandas()
         table = pd.read_csv(out / f"{test}.csv")
         assert sorted(table[column]) == sorted(stored[column]), test
+    assert "liftoff_reaction_0.5s.png" in written  # a figure for each response time asked
     page = (out / "report.html").read_text()
     assert "Lift-off in a turn (ISO 9816)" in page and "Split-friction acceleration" in page
     assert "<img src='data:image/png;base64," in page and "alt='steady_circle'" in page
+
+
+def test_liftoff_values_at_a_later_response_time_are_the_runs_own(standard_tests):
+    """The report reads Annex B's values at a second response time from the stored time
+    series: the same numbers as a run that asks for that time first (its summary)."""
+    study = report.load_study([standard_tests / "liftoff"])
+    runs = study.runs[study.runs["status"] == "ok"]
+    at_half = report_tests.reaction_at(study, runs, 0.5)
+    for _, row in at_half.iterrows():
+        own = compose_inputs(f"diff={row['diff']}", "manoeuvre=liftoff",
+                             "manoeuvre.response_times_s=[0.5]",
+                             "manoeuvre.initial_lateral_acceleration_mps2="
+                             f"{row['manoeuvre.initial_lateral_acceleration_mps2']}"
+                             ).simulate().summary
+        for name in ("liftoff_yaw_velocity_ratio", "liftoff_yaw_angle_difference_rad",
+                     "liftoff_path_radius_ratio", "liftoff_mean_deceleration_mps2"):
+            assert row[name] == getattr(own, name), name
