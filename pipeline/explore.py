@@ -5,7 +5,7 @@ tests, a sweep over any parameter): the swept parameters are read off the job ro
 ``diff`` or ``manoeuvre`` that takes more than one value, and the column of each swept
 override, named by its key), the headline numbers are the run summary's
 (:class:`lsd_core.simulate.Summary`) that apply to the runs at hand. Reads only stored
-results, through :func:`pipeline.report.load_study` (every time series checked against its
+results, through :func:`pipeline.results.load_study` (every time series checked against its
 sha256); plots go to whatever matplotlib backend is active.
 """
 
@@ -18,14 +18,13 @@ import numpy as np
 import pandas as pd
 
 from lsd_core.simulate import SUMMARY_NUMBERS
-from pipeline.report import DIFF_COLOURS, Study, fmt
+from pipeline.report.kit import DIFF_COLOURS, diffs_in_order, fmt
+from pipeline.results import KINDS, Study, swept
 
 #: The project's folder: a sweep path relative to it is found wherever Python was started.
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 #: A run's headline numbers, in the summary's order (end_time_s is bookkeeping).
 HEADLINES = tuple(name for name in SUMMARY_NUMBERS if name != "end_time_s")
-#: Job-row columns that name a run's kind rather than a swept value.
-KINDS = ("diff", "manoeuvre")
 
 
 def sweep_dir(path: str | Path, root: Path = PROJECT_ROOT) -> Path:
@@ -41,14 +40,6 @@ def sweep_dir(path: str | Path, root: Path = PROJECT_ROOT) -> Path:
                             f"nor in the project ({root / given})")
 
 
-def swept(runs: pd.DataFrame) -> list[str]:
-    """The parameters the runs vary: ``diff`` and ``manoeuvre`` if they take more than one
-    value, then each swept override (a dotted column such as ``diff.preload_n``) that does."""
-    names = [k for k in KINDS if k in runs and runs[k].nunique() > 1]
-    return names + [c for c in runs.columns
-                    if "." in c and c not in names and runs[c].nunique(dropna=True) > 1]
-
-
 def headlines(runs: pd.DataFrame) -> list[str]:
     """The headline numbers that apply to the runs (some run has a value)."""
     ok = runs[runs["status"] == "ok"]
@@ -61,12 +52,6 @@ def summary(runs: pd.DataFrame) -> pd.DataFrame:
     columns = ["job", "status", *[k for k in KINDS if k not in swept(runs)], *swept(runs),
                *headlines(runs), "error", "run_id"]
     return runs[list(dict.fromkeys(c for c in columns if c in runs))].reset_index(drop=True)
-
-
-def _diffs(runs: pd.DataFrame) -> list[str]:
-    present = list(dict.fromkeys(runs["diff"]))
-    return [d for d in DIFF_COLOURS if d in present] + [d for d in present
-                                                        if d not in DIFF_COLOURS]
 
 
 #: Panels per swept parameter at most: one per combination of the other swept values.
@@ -94,14 +79,14 @@ def plot_headlines(runs: pd.DataFrame, plt: Any = None) -> Any:
             ax = axes[row][col]
             ax.set_ylabel(metric, fontsize=8)
             if parameter is None:
-                kinds = _diffs(ok)
+                kinds = diffs_in_order(ok)
                 values = [ok[ok["diff"] == d][metric].mean() for d in kinds]
                 ax.bar(kinds, values, color=[DIFF_COLOURS.get(d, "#999999") for d in kinds])
                 continue
             selected = ok
             for name, value in cut.items():
                 selected = selected[selected[name] == value]
-            for kind in _diffs(selected):
+            for kind in diffs_in_order(selected):
                 line = (selected[selected["diff"] == kind].groupby(parameter)[metric].mean()
                         .dropna().sort_index())
                 ax.plot(line.index, line.values, "o-", ms=3, label=kind,

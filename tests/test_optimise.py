@@ -159,9 +159,9 @@ def test_the_optimiser_finds_the_grids_optimum(tmp_path):
     assert refs["vc"]["param.diff.ramp_angle_drive_deg"] != refs["vc"][
         "param.diff.ramp_angle_drive_deg"]  # NaN: not a VC parameter
     # the report's section, from the stored study only
-    from pipeline import report
+    from pipeline.report.page import write_report
 
-    written = {p.name for p in report.write_report([study], tmp_path / "report")}
+    written = {p.name for p in write_report([study], tmp_path / "report")}
     page = (tmp_path / "report" / "report.html").read_text()
     assert "optimise_0.png" in written and "Setup optimisation: optimise_plate" in page
     assert "diff.ramp_angle_drive_deg" in page and "alt='optimise_0'" in page
@@ -169,7 +169,7 @@ def test_the_optimiser_finds_the_grids_optimum(tmp_path):
 
 
 def test_reference_labels_and_a_study_stored_before_them():
-    from pipeline.report_optimise import reference_labels
+    from pipeline.report.optimisation import reference_labels
 
     labelled = pd.DataFrame({"reference": ["plate", "mine"], "label": ["paper's plate", "x"]})
     assert list(reference_labels(labelled)) == ["paper's plate", "x"]

@@ -17,8 +17,11 @@ import pyarrow.parquet as pq
 import pytest
 from nbclient import NotebookClient
 
-from pipeline import report, report_tests, storage
+from pipeline import storage
 from pipeline.build import compose_inputs
+from pipeline.report import kit, paper, standard
+from pipeline.report.page import write_report
+from pipeline.results import load_study
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURES = ("fig02", "fig03", "fig04", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11")
@@ -49,8 +52,8 @@ def dirs(tmp):
 
 def test_report_writes_everything_and_is_byte_identical(study):
     """Twice the same bytes, whether the figures are drawn in forked workers or here."""
-    first = report.write_report(dirs(study), study / "report_a", svg=True)
-    second = report.write_report(dirs(study), study / "report_b", svg=True, figure_workers=1)
+    first = write_report(dirs(study), study / "report_a", svg=True)
+    second = write_report(dirs(study), study / "report_b", svg=True, figure_workers=1)
     names = {p.name for p in first}
     for fig in FIGURES:
         assert {f"{fig}.png", f"{fig}.svg"} <= names
@@ -62,7 +65,7 @@ def test_report_writes_everything_and_is_byte_identical(study):
 
 def test_tables_hold_the_stored_numbers_exactly(study):
     out = study / "report_tables"
-    report.write_report(dirs(study), out)
+    write_report(dirs(study), out)
     table = pd.read_csv(out / "table1.csv")
     runs = pq.read_table(study / "corner" / "summary.parquet").to_pandas()
     for _, run in runs.iterrows():
@@ -97,8 +100,8 @@ def test_every_figure_has_data_for_every_present_differential(study, monkeypatch
     def keep(fig, study, out, name):
         figures[name] = fig
         return []
-    monkeypatch.setattr(report, "_save", keep)
-    report.write_report(dirs(study), study / "report_figs", figure_workers=1)  # kept here
+    monkeypatch.setattr(paper, "save", keep)
+    write_report(dirs(study), study / "report_figs", figure_workers=1)  # kept here
     for name in ("fig06", "fig08", "fig10"):
         for ax in figures[name].axes:
             labels = {line.get_label() for line in ax.get_lines()}
@@ -135,7 +138,7 @@ def test_corrupt_and_altered_results_are_caught(study):
     assert "MISMATCH" in lines[2] and "fy_fl_n" in lines[2]
     assert " ok " in lines[3] and " ok " in lines[4]
     # the notebook's loader (the report's) names the truncated file and marks the run corrupt
-    loaded = report.load_study([sweep])
+    loaded = load_study([sweep])
     assert loaded.runs.loc[loaded.runs["run_id"] == rows[0]["run_id"], "status"].tolist() == [
         "corrupt"]
     assert any(str(truncated.parent) in gap and "checksum" in gap for gap in loaded.gaps)
@@ -143,7 +146,7 @@ def test_corrupt_and_altered_results_are_caught(study):
     out = study / "report_tampered"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        report.write_report([sweep], out)
+        write_report([sweep], out)
     assert any("corrupt run" in str(w.message) for w in caught)
     table1 = pd.read_csv(out / "table1.csv")
     cell = table1[(table1["diff"] == rows[0]["diff"]) & (table1["speed_mps"] == 15.0)]
@@ -205,7 +208,7 @@ def test_report_on_a_users_sweep_explains_itself_and_stands_alone(preload, tmp_p
     out = tmp_path / "report"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        written = {p.name for p in report.write_report([preload], out)}
+        written = {p.name for p in write_report([preload], out)}
     assert not [w for w in caught if "artists" in str(w.message)]
     assert {"swept_0.png", "swept_0.csv", "swept_0.md"} <= written
     stored = pq.read_table(preload / "summary.parquet").to_pandas()
@@ -229,8 +232,8 @@ def test_report_on_a_users_sweep_explains_itself_and_stands_alone(preload, tmp_p
 
 
 def test_numbers_never_print_as_negative_zero():
-    assert report.fmt(-0.0001, 3) == "0.000" and report.fmt(-0.0001, 3, sign=True) == "+0.000"
-    assert report.fmt(-0.0006, 3) == "-0.001" and report.fmt(float("nan"), 2) == "-"
+    assert kit.fmt(-0.0001, 3) == "0.000" and kit.fmt(-0.0001, 3, sign=True) == "+0.000"
+    assert kit.fmt(-0.0006, 3) == "-0.001" and kit.fmt(float("nan"), 2) == "-"
 
 
 def test_sweep_paths_are_found_from_the_project_folder(tmp_path, monkeypatch):
@@ -262,7 +265,7 @@ def standard_tests(tmp_path_factory):
 def test_report_sections_of_the_standard_tests(standard_tests):
     """Each test's section: its figures, and a table holding the stored numbers exactly."""
     sweeps = [standard_tests / n for n in ("split_mu", "liftoff", "steady_circle")]
-    written = {p.name for p in report.write_report(sweeps, standard_tests / "report")}
+    written = {p.name for p in write_report(sweeps, standard_tests / "report")}
     for name in ("liftoff_reaction", "liftoff_traces", "split_mu", "steady_circle"):
         assert f"{name}.png" in written
     out = standard_tests / "report"
@@ -281,9 +284,9 @@ def test_report_sections_of_the_standard_tests(standard_tests):
 def test_liftoff_values_at_a_later_response_time_are_the_runs_own(standard_tests):
     """The report reads Annex B's values at a second response time from the stored time
     series: the same numbers as a run that asks for that time first (its summary)."""
-    study = report.load_study([standard_tests / "liftoff"])
+    study = load_study([standard_tests / "liftoff"])
     runs = study.runs[study.runs["status"] == "ok"]
-    at_half = report_tests.reaction_at(study, runs, 0.5)
+    at_half = standard.reaction_at(study, runs, 0.5)
     for _, row in at_half.iterrows():
         own = compose_inputs(f"diff={row['diff']}", "manoeuvre=liftoff",
                              "manoeuvre.response_times_s=[0.5]",

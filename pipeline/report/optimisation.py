@@ -17,8 +17,8 @@ import pandas as pd
 import yaml
 
 from pipeline import storage
-from pipeline.report import Study, _html_table, _pyplot, _save, figure_html, table_cells
-from pipeline.report_tests import Section
+from pipeline.report.kit import Section, figure_html, html_table, pyplot, save, table_cells
+from pipeline.results import Study
 
 #: Setups listed beside the configured one: the quickest of the Pareto front.
 BEST_SHOWN = 6
@@ -89,7 +89,7 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
     done = trials[trials["state"] == "COMPLETE"]
     params = [c for c in trials.columns if c.startswith("param.")]
     front = {t["trial"] for t in results["pareto_front"]}
-    plt = _pyplot()
+    plt = pyplot()
     # the manoeuvre time against each other objective there is (else against the trial)
     others = [m for m in (WORK, LIMIT) if m in done] or ["trial"]
     fig, axes = plt.subplots(1, len(others), figsize=(5.5 * len(others) + 0.5, 4.2),
@@ -113,7 +113,7 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
     if colour is not None:
         fig.colorbar(points, ax=axes[0].tolist(), label=f"{STABILITY} (lift-off; > 1: tuck-in)")
     fig.suptitle(f"Setup optimisation {results['name']}: {len(done)} trials")
-    paths = _save(fig, study, out, name)
+    paths = save(fig, study, out, name)
     shown = setups_shown(done, front, references)
     columns = ["setup", *params, *results["objectives"]]
     digits = {**dict.fromkeys(params, 1), **dict.fromkeys(results["objectives"], 4)}
@@ -127,9 +127,9 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
             + ". The reference setups (optimise.references, run on the same manoeuvres; '-' "
             "where a parameter is not one of theirs), trial 0 (the configured setup) and the "
             "quickest of the Pareto front:</p>"
-            + _html_table(columns, table_cells(shown[columns], digits))
+            + html_table(columns, table_cells(shown[columns], digits))
             + "<p>Which parameters matter (Optuna's importance, per objective):</p>"
-            + _html_table(["parameter", *weights.columns], rows)
+            + html_table(["parameter", *weights.columns], rows)
             + figure_html(out, name, "Manoeuvre time against the tyres' frictional work (a) "
                           "and the skid pan limit (b), each trial coloured by its lift-off "
                           "yaw velocity ratio; red rings: the Pareto front over all objectives; "

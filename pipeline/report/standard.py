@@ -11,7 +11,6 @@ from __future__ import annotations
 import html
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -21,29 +20,23 @@ from lsd_core.manoeuvres.liftoff import power_off_reaction
 from lsd_core.manoeuvres.steady_circle import SteadyStateGradients
 from lsd_core.units import GRAVITY_MPS2, RPM_PER_RADPS
 from pipeline import storage
-from pipeline.report import (
+from pipeline.report.kit import (
     DIFF_COLOURS,
-    Study,
-    _direction,
-    _html_table,
-    _legend,
-    _pyplot,
-    _save,
+    Section,
+    diffs_in_order,
+    direction,
     figure_html,
+    html_table,
+    legend,
+    pyplot,
+    save,
     table_cells,
     write_table_files,
 )
+from pipeline.results import Study
 
 #: The liftoff level whose time histories the traces figure shows (m/s^2).
 TRACE_LEVEL_MPS2 = 12.0
-
-
-@dataclass(frozen=True)
-class Section:
-    """A written section: its files and its part of the HTML page."""
-
-    paths: list[Path]
-    html: str
 
 
 def _ok_runs(study: Study, manoeuvre: str) -> pd.DataFrame:
@@ -51,17 +44,10 @@ def _ok_runs(study: Study, manoeuvre: str) -> pd.DataFrame:
     return runs[(runs["manoeuvre"] == manoeuvre) & (runs["status"] == "ok")]
 
 
-def _diffs(runs: pd.DataFrame) -> list[str]:
-    """The differentials of ``runs``, the colour table's order first."""
-    present = list(dict.fromkeys(runs["diff"]))
-    return [d for d in DIFF_COLOURS if d in present] + [d for d in present
-                                                        if d not in DIFF_COLOURS]
-
-
 def _html(title: str, intro: str, table: pd.DataFrame, digits: dict[str, int],
           figures: dict[str, str], out: Path) -> str:
     parts = [f"<h2>{html.escape(title)}</h2><p>{html.escape(intro)}</p>",
-             _html_table(list(table.columns), table_cells(table, digits))]
+             html_table(list(table.columns), table_cells(table, digits))]
     parts += [figure_html(out, name, caption) for name, caption in figures.items()]
     return "\n".join(parts)
 
@@ -128,10 +114,10 @@ def _liftoff_figure(study: Study, runs: pd.DataFrame, out: Path, name: str,
     acceleration, one line per differential in clause 8.2's gear, open markers for the
     level before a gear change in the gear above."""
     rule, upper = _liftoff_gears(runs)
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(2, 4, figsize=(16, 7.5), constrained_layout=True)
     for ax, (column, label, factor) in zip(axes.flat, LIFTOFF_VALUES, strict=True):
-        for diff in _diffs(rule):
+        for diff in diffs_in_order(rule):
             colour = DIFF_COLOURS.get(diff)
             rows = rule[rule["diff"] == diff].sort_values("initial_lateral_acceleration_mps2")
             ax.plot(rows["initial_lateral_acceleration_mps2"], rows[column] * factor, "o-",
@@ -141,10 +127,10 @@ def _liftoff_figure(study: Study, runs: pd.DataFrame, out: Path, name: str,
                     ms=6, mfc="none", color=colour)
         ax.set(xlabel="initial lateral acceleration a_Y,0 (m/s^2)", title=label)
         ax.grid(alpha=0.3)
-    _legend(axes.flat[0], fontsize=7)
+    legend(axes.flat[0], fontsize=7)
     fig.suptitle(f"Lift-off in a turn, ISO 9816 constant radius: tn = t0 + {response_s:g} s "
                  "(open markers: the level before a gear change, in the gear above)")
-    return _save(fig, study, out, name)
+    return save(fig, study, out, name)
 
 
 def liftoff_section(study: Study, out: Path) -> Section | None:
@@ -162,14 +148,14 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
         paths += _liftoff_figure(study, frame, out, name, response_s)
         figures[name] = (f"Annex B's characteristic values {response_s:g} s after the release "
                          "against the initial lateral acceleration.")
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     rule, _ = _liftoff_gears(runs)
     level = rule[np.isclose(rule["initial_lateral_acceleration_mps2"], TRACE_LEVEL_MPS2,
                             atol=0.25)]
-    for diff in _diffs(level):
+    for diff in diffs_in_order(level):
         ts = study.series(level[level["diff"] == diff].iloc[0])
-        sign = _direction(ts)
+        sign = direction(ts)
         r0 = float(np.interp(3.0, ts["time_s"], ts["yaw_rate_radps"]))
         ax_a.plot(ts["time_s"], ts["yaw_rate_radps"] / r0, color=DIFF_COLOURS.get(diff), label=diff)
         ax_b.plot(ts["time_s"], np.degrees(ts["road_wheel_angle_rad"] * sign),
@@ -180,9 +166,9 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
              title="(b) steer: driven on the circle, held from t0")
     for ax in (ax_a, ax_b):
         ax.axvline(3.0, color="0.5", lw=0.8)
-        _legend(ax, fontsize=7)
+        legend(ax, fontsize=7)
     fig.suptitle(f"Lift-off at {TRACE_LEVEL_MPS2:g} m/s^2 initial lateral acceleration")
-    paths += _save(fig, study, out, "liftoff_traces")
+    paths += save(fig, study, out, "liftoff_traces")
     figures["liftoff_traces"] = (f"Yaw rate and steer through the release at "
                                  f"{TRACE_LEVEL_MPS2:g} m/s^2, in clause 8.2's gear.")
 
@@ -209,9 +195,9 @@ def split_mu_section(study: Study, out: Path) -> Section | None:
     runs = _ok_runs(study, "split_mu")
     if runs.empty:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    for diff in _diffs(runs):
+    for diff in diffs_in_order(runs):
         ts = study.series(runs[runs["diff"] == diff].iloc[0])
         ax_a.plot(ts["time_s"], ts["speed_mps"], color=DIFF_COLOURS.get(diff), label=diff)
         ax_b.plot(ts["time_s"], np.degrees(ts["road_wheel_angle_rad"]),
@@ -220,9 +206,9 @@ def split_mu_section(study: Study, out: Path) -> Section | None:
     ax_b.set(xlabel="time (s)", ylabel="road wheel angle (deg, > 0 left)",
              title="(b) steering correction (the left wheels on the low side)")
     for ax in (ax_a, ax_b):
-        _legend(ax, fontsize=7)
+        legend(ax, fontsize=7)
     fig.suptitle("Split-friction acceleration over 100 m from 5 m/s")
-    paths = _save(fig, study, out, "split_mu")
+    paths = save(fig, study, out, "split_mu")
     table = runs[["diff", "manoeuvre_time_s", "max_steer_correction_rad",
                   "max_yaw_rate_radps"]].sort_values("manoeuvre_time_s")
     digits = {"manoeuvre_time_s": 3, "max_steer_correction_rad": 4, "max_yaw_rate_radps": 4}
@@ -239,12 +225,12 @@ def steady_circle_section(study: Study, out: Path) -> Section | None:
     runs = _ok_runs(study, "steady_circle")
     if runs.empty:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(17, 4), constrained_layout=True)
-    for diff in _diffs(runs):
+    for diff in diffs_in_order(runs):
         ts = study.series(runs[runs["diff"] == diff].iloc[0])
         ts = ts[ts["time_s"] >= 2.0]
-        sign = _direction(ts)
+        sign = direction(ts)
         ay = ts["lateral_acceleration_mps2"] * sign
         axes[0].plot(ay, np.degrees(ts["road_wheel_angle_rad"] * sign),
                      color=DIFF_COLOURS.get(diff), label=diff)
@@ -261,9 +247,9 @@ def steady_circle_section(study: Study, out: Path) -> Section | None:
     for ax, (ylabel, title) in zip(axes, labels, strict=True):
         ax.set(xlabel="lateral acceleration (m/s^2)", ylabel=ylabel, title=title)
         ax.set_xlim(left=0.0)
-        _legend(ax, fontsize=7)
+        legend(ax, fontsize=7)
     fig.suptitle("Steady-state circular driving, 40 m radius, ISO 4138 constant radius")
-    paths = _save(fig, study, out, "steady_circle")
+    paths = save(fig, study, out, "steady_circle")
     values = [*SteadyStateGradients._fields, "lateral_acceleration_limit_mps2"]
     table = runs[["diff", *values]]
     digits = dict.fromkeys(values, 3)

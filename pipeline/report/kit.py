@@ -1,0 +1,122 @@
+"""The report's shared kit: the differentials' colours, number formatting, figure files,
+tables (CSV, Markdown and HTML) and the record of a written section.
+
+Imports only the standard library, numpy, pandas, matplotlib (lazily, :func:`pyplot`) and
+:mod:`pipeline.storage`: every report module may build on it.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from pipeline import storage
+from pipeline.results import Study
+
+#: One colour per differential, used by every figure.
+DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc": "#2ca02c",
+                "vcp": "#9467bd", "torsen": "#ff7f0e", "active": "#17becf"}
+
+
+def diffs_in_order(runs: pd.DataFrame) -> list[str]:
+    """The differentials of ``runs``, the colour table's order first."""
+    present = list(dict.fromkeys(runs["diff"]))
+    return [d for d in DIFF_COLOURS if d in present] + [d for d in present
+                                                        if d not in DIFF_COLOURS]
+
+
+@dataclass(frozen=True)
+class Section:
+    """A written section: its files and its part of the HTML page."""
+
+    paths: list[Path]
+    html: str
+
+
+def fmt(value: float, digits: int, sign: bool = False, missing: str = "-") -> str:
+    """``value`` to ``digits`` decimals (with its sign if ``sign``), ``missing`` for NaN; a
+    value that rounds to zero prints as 0 (never -0.00)."""
+    if value is None or math.isnan(value):
+        return missing
+    text = f"{value:+.{digits}f}" if sign else f"{value:.{digits}f}"
+    return text.replace("-", "+" if sign else "", 1) if float(text) == 0.0 else text
+
+
+def pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    matplotlib.rcParams.update({"svg.hashsalt": "lsd-study", "axes.grid": True,
+                                "grid.alpha": 0.3, "font.size": 9})
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+#: Figure metadata left out so the same results give the same bytes.
+FIGURE_METADATA = {"png": {"Software": None}, "svg": {"Date": None}}
+
+
+def save(fig, study: Study, out: Path, name: str) -> list[Path]:
+    """Write ``fig`` as ``name`` in the study's formats (PNG; SVG too with ``--svg``)."""
+    paths = []
+    for ext in study.figure_formats:
+        path = out / f"{name}.{ext}"
+        storage.write_atomic(path, lambda tmp, e=ext: fig.savefig(
+            tmp, format=e, dpi=120, metadata=FIGURE_METADATA[e]))
+        paths.append(path)
+    pyplot().close(fig)
+    return paths
+
+
+def legend(ax, **kwargs) -> None:
+    """A legend if the axes hold a labelled line (a figure whose runs are missing has none)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kwargs)
+
+
+def figure_html(out: Path, name: str, caption: str) -> str:
+    """A figure of ``out`` embedded in the page (a data URI: the page stands alone)."""
+    path = out / f"{name}.png"
+    if not path.is_file():
+        return ""
+    data = base64.b64encode(path.read_bytes()).decode()
+    return (f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(name)}' "
+            f"width='100%'><figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def table_cells(frame: pd.DataFrame, digits: dict[str, int]) -> list[list[str]]:
+    """Rows of ``frame`` as text: the columns of ``digits`` rounded (:func:`fmt`), '-' for
+    a missing value."""
+    return [[fmt(float(r[c]), digits[c]) if c in digits else ("-" if pd.isna(r[c]) else str(r[c]))
+             for c in frame.columns] for _, r in frame.iterrows()]
+
+
+def write_table_files(frame: pd.DataFrame, out: Path, name: str,
+                      digits: dict[str, int]) -> list[Path]:
+    """``name``.csv (full precision) and ``name``.md (rounded, :func:`table_cells`)."""
+    csv_path, md_path = out / f"{name}.csv", out / f"{name}.md"
+    storage.write_atomic(csv_path, lambda tmp: frame.to_csv(tmp, index=False))
+    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(row) + " |" for row in table_cells(frame, digits)]
+    text = "\n".join(lines) + "\n"
+    storage.write_atomic(md_path, lambda tmp: Path(tmp).write_text(text))
+    return [csv_path, md_path]
+
+
+def html_table(header: list[str], rows: list[list[str]]) -> str:
+    esc = html.escape
+    head = "".join(f"<th>{esc(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{esc(str(c))}</td>" for c in row) + "</tr>"
+                   for row in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def direction(ts: pd.DataFrame) -> float:
+    """+1 for a left-hand manoeuvre, -1 for a right-hand one (from the yaw rate)."""
+    return 1.0 if ts["yaw_rate_radps"].mean() >= 0.0 else -1.0

@@ -1,0 +1,253 @@
+"""The report page and the command line: every figure and Table 1 regenerated from stored
+results, never simulating.
+
+``python -m pipeline.report SWEEP_DIR [SWEEP_DIR ...] --out DIR`` reads sweep summaries, the
+time series they point to (checked against their sha256 first) and a characteristics
+directory (``pipeline.characteristics``), and writes ``fig02`` ... ``fig11`` (PNG; SVG too with
+``--svg``), ``table1.csv|md|tex``, ``skidpan_limits.csv|md``, the standard tests' and the
+optimisation's sections, a section for each sweep over other parameters (``swept_<k>``) and
+``report.html``, a page that stands alone (its figures embedded) and explains itself. A
+missing, failed or corrupt run is a marked gap with a warning, never a silently shorter table.
+The same inputs give byte-identical files (no dates in figure metadata, fixed SVG ids).
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import math
+import multiprocessing
+import os
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from pipeline import storage
+from pipeline.report import optimisation, standard
+from pipeline.report.kit import html_table, pyplot
+from pipeline.report.paper import (
+    KNOWN_GAPS,
+    PAPER_FIGURES,
+    PAPER_MANOEUVRES,
+    Figure,
+    paper_parts,
+    write_tables,
+)
+from pipeline.report.sweeps import PRESENTED, swept_figure, swept_section
+from pipeline.results import Study, load_study, swept
+
+#: What each manoeuvre is (the manoeuvre modules of lsd_core/manoeuvres hold the details).
+MANOEUVRES = {
+    "corner": "the paper's constant-velocity corner: a straight, a 50 m radius bend and a "
+              "straight at a held speed; the manoeuvre time is start to end of the path",
+    "skidpan": "the paper's 30 m skid pan: steady, then a 0.2 g speed-up request until the "
+               "path error limit; the limit is the highest lateral acceleration held",
+    "liftoff": "lift-off in a turn (ISO 9816): steady on a 40 m circle, throttle released",
+    "split_mu": "straight-line acceleration with the left wheels on a low-friction surface",
+    "steady_circle": "steady-state circular driving (ISO 4138): a slow speed ramp on a "
+                     "40 m circle, the understeer gradient from the steer",
+}
+
+
+#: What each differential model is (lsd_core/differentials).
+DIFFERENTIALS = {
+    "open": "open: equal torque to both wheels",
+    "locked": "locked (spool): both wheels at one speed",
+    "plate": "plate (Salisbury): locking torque from the input torque through ramp angles "
+             "and a preload (paper Eqs. 1-3)",
+    "vc": "viscous coupling: locking torque from the wheel speed difference (Eq. 4)",
+    "vcp": "viscous combined plate: plate and viscous coupling together (Eqs. 5-6)",
+    "torsen": "torque sensing (Torsen/Quaife type): a torque bias ratio",
+    "active": "actively controlled clutch: a commanded locking torque through an actuator",
+}
+
+
+def _about_parts(study: Study) -> list[str]:
+    """What the page is: the study and its source, what was read, the car and tyre (from the
+    stored config), the manoeuvres, the differentials, how to read it, the known gaps."""
+    esc = html.escape
+    runs = study.runs
+    sweeps = [f"{esc(sweep)}: {len(group)} runs of {', '.join(sorted(set(group['manoeuvre'])))}"
+              for sweep, group in runs.groupby("sweep")] if "sweep" in runs else []
+    parts = ["<h2>About this report</h2><p>Regenerated from stored results only (every time "
+             "series checked against its sha256; nothing is simulated here) by lsd-study, "
+             "which reproduces the study of the paper <i>The Influence of Torque and Speed "
+             "Sensitive Differential Characteristics in a Front Wheel Drive Vehicle During "
+             "On-Limit Manoeuvres</i>: its Table 1 and Figs. 2-11 where the runs they need "
+             "were given, and every other sweep given, by what it varied.</p>",
+             "<p>Read:</p><ul>" + "".join(f"<li>{s}</li>" for s in sweeps)
+             + ("<li>the differentials' characteristics</li>" if study.characteristics else "")
+             + "</ul>"]
+    parts += _setup_parts(study)
+    kinds = [k for k in MANOEUVRES if k in set(runs.get("manoeuvre", ()))]
+    diffs = [k for k in DIFFERENTIALS if k in set(runs.get("diff", ()))]
+    parts.append("<h3>Manoeuvres</h3><ul>" + "".join(
+        f"<li>{esc(k)}: {esc(MANOEUVRES[k])}</li>" for k in kinds) + "</ul>")
+    parts.append("<h3>Differentials</h3><ul>" + "".join(
+        f"<li>{esc(DIFFERENTIALS[k])}</li>" for k in diffs) + "</ul>")
+    parts.append("<h3>How to read it</h3><p>Numbers are SI (the unit ends each name: _s, "
+                 "_mps2, _m, _rad). Steer and yaw moments are drawn into the turn: positive "
+                 "turns the car in; a negative differential yaw moment opposes the turn "
+                 "(understeer), as in the paper. Table 1's cells read ours (paper, ours - "
+                 "paper). Each figure's caption says what it shows; a missing run is named on "
+                 "the figure and listed at the end.</p>")
+    parts.append("<h3>Known gaps against the paper</h3><ul>" + "".join(
+        f"<li>{esc(g)}</li>" for g in KNOWN_GAPS) + "</ul><p>docs/reproduction.md in the "
+        "project goes through every finding of the paper, with the numbers and the "
+        "evidence.</p>")
+    return parts
+
+
+def _setup_parts(study: Study) -> list[str]:
+    """The vehicle and tyre of the stored runs (their provenance), or that they vary."""
+    configs = []
+    for path in study.runs.get("timeseries_path", pd.Series(dtype=str)):
+        if path:
+            configs.append(storage.read_provenance(Path(path).parent)["config"])
+    if not configs:
+        return []
+    parts = []
+    for group, title in (("vehicle", "The car"), ("tyre", "The tyre")):
+        values = configs[0][group]
+        varies = sorted(k for k in values if any(c[group].get(k) != values[k] for c in configs))
+        rows = [[k, _value_text(v) + (" (varies: see what was swept)" if k in varies else "")]
+                for k, v in values.items()]
+        parts.append(f"<h3>{title} (from the stored configuration)</h3>"
+                     + html_table(["parameter", "value"], rows))
+    return parts
+
+
+def _value_text(value: Any) -> str:
+    if isinstance(value, dict):
+        return ", ".join(f"{k}={_value_text(v)}" for k, v in value.items())
+    if isinstance(value, list):
+        return ", ".join(_value_text(v) for v in value)
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
+               sections: tuple[str, ...] = ()) -> Path:
+    """The report page: Table 1, the skid pan limits and the figures (when ``tables`` holds
+    the paper study's), then ``sections`` (the standard tests' HTML parts), the gaps and the
+    provenance."""
+    esc = html.escape
+    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>lsd-study report"
+             "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 6px}"
+             ".gap{color:#b00000}</style></head><body><h1>lsd-study report</h1>",
+             *_about_parts(study)]
+    if tables:
+        parts += paper_parts(tables, out)
+        parts.append("<h2>Which runs fill Table 1 and the figures</h2>")
+        choices = sorted(set(study.choices))
+        parts.append("<ul>" + "".join(f"<li>{esc(c)}</li>" for c in choices) + "</ul>"
+                     if choices else "<p>Each cell and each line has exactly one run.</p>")
+    parts.extend(sections)
+    parts.append("<h2>Missing, failed and corrupt runs</h2>")
+    gaps = sorted(set(study.gaps))
+    parts.append("<ul>" + "".join(f"<li class='gap'>{esc(g)}</li>" for g in gaps) + "</ul>"
+                 if gaps else "<p>None.</p>")
+    parts.append("<h2>Provenance</h2>")
+    rows = []
+    for _, r in study.runs.iterrows():
+        commit, started = "-", "-"
+        if r.get("timeseries_path"):
+            prov = storage.read_provenance(Path(r["timeseries_path"]).parent)
+            commit = prov.get("git_commit", "-")[:12] + (" (dirty)" if prov.get("git_dirty")
+                                                          else "")
+            started = prov.get("started_utc", "-")
+        rows.append([r["sweep"], str(r["job"]), r["run_id"] or "-", r["diff"], r["manoeuvre"],
+                     "" if math.isnan(r["speed_mps"]) else f"{r['speed_mps']:g}", r["status"],
+                     commit, started])
+    parts.append(html_table(["sweep", "job", "run id", "diff", "manoeuvre", "speed (m/s)",
+                              "status", "git commit", "simulated (UTC)"], rows))
+    parts.append("</body></html>\n")
+    path = out / "report.html"
+    text = "\n".join(parts)
+    storage.write_atomic(path, lambda tmp: Path(tmp).write_text(text))
+    return path
+
+
+_FORKED: dict[str, Any] = {}  # what a forked figure worker draws from (draw_figures)
+
+
+def _draw_forked(k: int) -> tuple[list[Path], list[str], list[str]]:
+    """Figure ``k`` in a forked worker: its files, and the choices and gaps it recorded."""
+    study, out, figures = _FORKED["job"]
+    seen = len(study.choices), len(study.gaps)
+    paths = figures[k].draw(study, out, *figures[k].args)
+    return paths, study.choices[seen[0]:], study.gaps[seen[1]:]
+
+
+def draw_figures(study: Study, out: Path, figures: tuple[Figure, ...],
+                 workers: int | None = None) -> list[Path]:
+    """Draw independent figures, in parallel where the platform forks (``workers``, by default
+    one per core: the drawing is most of a report's time), and record their choices and gaps
+    in ``study`` as drawing them in order would. Each figure's bytes do not depend on where it
+    was drawn."""
+    workers = min(len(figures), workers or os.cpu_count() or 1)
+    if workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [path for f in figures for path in f.draw(study, out, *f.args)]
+    pyplot()  # loaded once, before the fork
+    _FORKED["job"] = study, out, figures
+    try:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            drawn = list(pool.map(_draw_forked, range(len(figures))))
+    finally:
+        _FORKED.clear()
+    for _, choices, gaps in drawn:
+        study.choices += choices
+        study.gaps += gaps
+    return [path for paths, _, _ in drawn for path in paths]
+
+
+def write_report(dirs: list[Path], out: Path, svg: bool = False,
+                 figure_workers: int | None = None) -> list[Path]:
+    """Every figure (PNG; SVG too if ``svg``), table and the HTML page (self-contained) from
+    the stored results in ``dirs``; the paper's figures and those of the sweeps beyond them
+    drawn by ``figure_workers`` processes (one per core by default; 1: in this one)."""
+    out.mkdir(parents=True, exist_ok=True)
+    study = load_study(dirs)
+    study.figure_formats = ("png", "svg") if svg else ("png",)
+    paper = bool(study.characteristics) or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any()
+    by_sweep = study.runs.groupby("sweep", sort=False) if "sweep" in study.runs else ()
+    others = {f"swept_{k}": (str(sweep), runs) for k, (sweep, runs) in enumerate(by_sweep)
+              if set(swept(runs)) - set(PRESENTED)}
+    # a sweep's figure first: with many swept values it takes longer than the paper's nine
+    written = draw_figures(study, out, tuple(
+        Figure(swept_figure, (runs, name)) for name, (_, runs) in others.items())
+        + (PAPER_FIGURES if paper else ()), figure_workers)
+    tables: dict[str, pd.DataFrame] = {}
+    if paper:
+        tables = write_tables(study, out)
+        written += [out / n for n in ("table1.csv", "table1.md", "table1.tex",
+                                      "skidpan_limits.csv", "skidpan_limits.md")]
+    sections = standard.write_sections(study, out)
+    sections += [s for k, d in enumerate(optimisation.study_dirs(dirs))
+                 if (s := optimisation.optimise_section(study, d, out, f"optimise_{k}"))]
+    written += [path for section in sections for path in section.paths]
+    parts = [s.html for s in sections]
+    for name, (sweep, runs) in others.items():
+        paths, text = swept_section(study, sweep, runs, out, name)
+        written += paths
+        parts.append(text)
+    written.append(write_html(study, tables, out, tuple(parts)))
+    for gap in sorted(set(study.gaps)):
+        warnings.warn(gap, stacklevel=1)
+    return written
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("dirs", nargs="+", type=Path,
+                        help="sweep directories and a characteristics directory")
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--svg", action="store_true", help="each figure as SVG too")
+    args = parser.parse_args(argv)
+    warnings.simplefilter("always")
+    warnings.formatwarning = lambda message, *a, **k: f"warning: {message}\n"
+    for path in write_report(args.dirs, args.out, args.svg):
+        print(path)

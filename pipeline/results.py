@@ -1,0 +1,126 @@
+"""The read side: a study's stored results as the report, the notebook and the catalogue
+read them, every time series checked against its sha256 before use.
+
+Imports only :mod:`pipeline.storage` (and numpy, pandas): every reader builds on it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline import storage
+
+#: Job-row columns that name a run's kind rather than a swept value.
+KINDS = ("diff", "manoeuvre")
+
+
+def swept(runs: pd.DataFrame) -> list[str]:
+    """The parameters the runs vary: ``diff`` and ``manoeuvre`` if they take more than one
+    value, then each swept override (a dotted column such as ``diff.preload_n``) that does."""
+    names = [k for k in KINDS if k in runs and runs[k].nunique() > 1]
+    return names + [c for c in runs.columns
+                    if "." in c and c not in names and runs[c].nunique(dropna=True) > 1]
+
+
+@dataclass
+class Study:
+    """What the report reads: run rows, their time series, characteristics, and gaps."""
+
+    runs: pd.DataFrame
+    characteristics: dict[str, pd.DataFrame] = field(default_factory=dict)
+    gaps: list[str] = field(default_factory=list)
+    #: where several runs could fill a Table 1 cell or a figure's line: which one does
+    choices: list[str] = field(default_factory=list)
+    figure_formats: tuple[str, ...] = ("png",)
+    _series: dict[str, pd.DataFrame] = field(default_factory=dict)
+
+    def run(self, manoeuvre: str, diff: str, speed: float | None = None) -> pd.Series | None:
+        """The first ok run of a kind (and corner speed), or None (recorded as a gap). Where
+        several ok runs qualify (a sweep over another parameter), the first in sweep and job
+        order is used and the choice is recorded in :attr:`choices`."""
+        rows = self.runs[(self.runs["manoeuvre"] == manoeuvre) & (self.runs["diff"] == diff)]
+        if speed is not None:
+            rows = rows[np.isclose(rows["speed_mps"], speed)]
+        ok = rows[rows["status"] == "ok"]
+        if ok.empty:
+            return None
+        if len(ok) > 1:
+            self.choices.append(choice_text(ok, manoeuvre, diff, speed))
+        return ok.iloc[0]
+
+    def series(self, row: pd.Series) -> pd.DataFrame:
+        """The time series of a run, read once and verified against its stored checksum."""
+        key = row["timeseries_path"]
+        if key not in self._series:
+            self._series[key] = storage.read_table(Path(key), row["timeseries_sha256"]) \
+                .to_pandas()
+        return self._series[key]
+
+
+def choice_text(ok: pd.DataFrame, manoeuvre: str, diff: str, speed: float | None) -> str:
+    """The sentence that says which of several qualifying runs the paper's parts use."""
+    where = f"{diff}, {manoeuvre}" + ("" if speed is None else f" at {speed:g} m/s")
+    differing = [p for p in swept(ok) if p not in KINDS]
+    first = ok.iloc[0]
+    setup = ", ".join(f"{p}={first[p]:g}" if isinstance(first[p], int | float)
+                      else f"{p}={first[p]}" for p in differing)
+    varied = (f"differ in {', '.join(differing)}" if differing
+              else f"have the same setup in {ok['sweep'].nunique()} sweeps")
+    return (f"{where}: {len(ok)} runs {varied}; the paper's table and figures use job "
+            f"{first['job']} of {first['sweep']}" + (f" ({setup})" if setup else "")
+            + ", the first")
+
+
+def load_study(dirs: list[Path]) -> Study:
+    """Read sweep directories and a characteristics directory; verify what is read."""
+    frames, gaps, chars = [], [], {}
+    for directory in dirs:
+        if (directory / storage.LOCKING).is_file():
+            chars.update(_load_characteristics(directory, gaps))
+            continue
+        if (directory / storage.TRIALS).is_file():
+            continue  # a setup optimisation: its own section (pipeline/report/optimisation.py)
+        summary = directory / storage.SUMMARY
+        if not summary.is_file():
+            gaps.append(f"{directory}: no {storage.SUMMARY} (not a sweep or characteristics "
+                        "directory)")
+            continue
+        frame = storage.read_table(summary).to_pandas()
+        paths, checksums = [], []
+        for _, row in frame.iterrows():
+            job_dir = (directory / row["timeseries"]).parent if row["timeseries"] else None
+            sha = None
+            if job_dir is not None:
+                try:
+                    sha = storage.load_provenance(job_dir)["sha256"][storage.TIMESERIES]
+                except storage.StoreError as err:
+                    gaps.append(f"corrupt run {row['run_id']} ({row['diff']}, "
+                                f"{row['manoeuvre']}): {err}")
+            paths.append(str(directory / row["timeseries"]) if sha else "")
+            checksums.append(sha)
+        frame["timeseries_path"], frame["timeseries_sha256"] = paths, checksums
+        frame.loc[frame["timeseries_sha256"].isna() & (frame["status"] == "ok"),
+                  "status"] = "corrupt"
+        frame["sweep"] = str(directory)
+        for _, row in frame[frame["status"] != "ok"].iterrows():
+            if row["status"] == "failed":
+                gaps.append(f"failed run {row['run_id'] or '-'} ({row['diff']}, "
+                            f"{row['manoeuvre']}, {row['speed_mps']} m/s): {row['error']}")
+        frames.append(frame)
+    runs = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
+        columns=["manoeuvre", "diff", "speed_mps", "status"])
+    return Study(runs, chars, gaps)
+
+
+def _load_characteristics(directory: Path, gaps: list[str]) -> dict[str, pd.DataFrame]:
+    try:
+        checksums = storage.read_provenance(directory)["sha256"]
+        return {name: storage.read_table(directory / name, checksums[name]).to_pandas()
+                for name in storage.CHARACTERISTICS}
+    except (KeyError, storage.StoreError) as err:
+        gaps.append(f"characteristics in {directory}: {err}")
+        return {}

@@ -1,0 +1,79 @@
+"""The shape of ``pipeline/``: no import cycle, no private name imported from another of its
+modules, and no import of its own modules inside a function (the way to dodge a cycle)."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+from helpers import ROOT
+
+
+def module_name(path: Path, root: Path) -> str:
+    parts = list(path.relative_to(root).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def import_findings(package: Path) -> tuple[list[str], list[str], list[list[str]]]:
+    """(private names imported across modules, function-local imports of the package's own
+    modules, import cycles) of the package at ``package``. Importing ``a.b.c`` runs the
+    ``__init__`` of ``a`` and ``a.b`` too, so those are edges of the graph as well."""
+    root, top = package.parent, package.name
+    modules = {module_name(p, root): p for p in package.rglob("*.py")}
+    private, local, edges = [], [], {m: set() for m in modules}
+    for name, path in modules.items():
+        tree = ast.parse(path.read_text())
+        top_level = {id(n) for n in tree.body}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith(top):
+                targets = []
+                for alias in node.names:
+                    full = f"{node.module}.{alias.name}"
+                    targets.append(full if full in modules else node.module)
+                    if alias.name.startswith("_") and full not in modules:
+                        private.append(f"{name}: {node.module}.{alias.name}")
+            elif isinstance(node, ast.Import):
+                targets = [a.name for a in node.names if a.name.startswith(top)]
+            else:
+                continue
+            if targets and id(node) not in top_level:
+                local.append(f"{name}: {', '.join(targets)} (line {node.lineno})")
+            for target in targets:
+                parts = target.split(".")
+                edges[name] |= {m for i in range(1, len(parts) + 1)
+                                if (m := ".".join(parts[:i])) in modules and m != name}
+    cycles, state = [], {}
+
+    def visit(module: str, stack: list[str]) -> None:
+        state[module] = "open"
+        stack.append(module)
+        for other in sorted(edges[module]):
+            if state.get(other) == "open":
+                cycles.append([*stack[stack.index(other):], other])
+            elif other not in state:
+                visit(other, stack)
+        stack.pop()
+        state[module] = "done"
+
+    for module in sorted(modules):
+        if module not in state:
+            visit(module, [])
+    return private, local, cycles
+
+
+def test_pipeline_has_no_cycle_private_import_or_local_import():
+    private, local, cycles = import_findings(ROOT / "pipeline")
+    assert private == [] and local == [] and cycles == []
+
+
+def test_the_check_sees_each_kind_of_finding(tmp_path):
+    package = tmp_path / "pkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "a.py").write_text("from pkg.b import helper\n_hidden = 1\n")
+    (package / "b.py").write_text("from pkg.a import _hidden\n\ndef helper():\n"
+                                  "    from pkg import a\n    return a\n")
+    private, local, cycles = import_findings(package)
+    assert private == ["pkg.b: pkg.a._hidden"]
+    assert local == ["pkg.b: pkg.a (line 4)"]
+    assert ["pkg.a", "pkg.b", "pkg.a"] in cycles
