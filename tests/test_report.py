@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import json
 import math
 import re
@@ -296,3 +297,62 @@ def test_liftoff_values_at_a_later_response_time_are_the_runs_own(standard_tests
         for name in ("liftoff_yaw_velocity_ratio", "liftoff_yaw_angle_difference_rad",
                      "liftoff_path_radius_ratio", "liftoff_mean_deceleration_mps2"):
             assert row[name] == getattr(own, name), name
+
+
+#: Run first in the page (the browser test's copy): records script errors and console errors,
+#: then on load whether every image decoded and every contents link has its target.
+BROWSER_CHECK = """<script>
+window.__errors = [];
+window.addEventListener('error', e => window.__errors.push('error: ' + e.message));
+const consoleError = console.error;
+console.error = (...a) => { window.__errors.push('console: ' + a.join(' '));
+                            consoleError(...a); };
+window.addEventListener('load', () => {
+  const images = [...document.images];
+  const links = [...document.querySelectorAll("nav a[href^='#']")];
+  const out = document.createElement('pre');
+  out.id = 'browser-check';
+  out.textContent = JSON.stringify({
+    images: images.length,
+    undecoded: images.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.alt),
+    links: links.length,
+    dead: links.filter(a => !document.getElementById(a.getAttribute('href').slice(1)))
+               .map(a => a.getAttribute('href')),
+    errors: window.__errors});
+  document.body.appendChild(out);
+});
+</script>"""
+
+
+def chromium(*args: str) -> subprocess.CompletedProcess:
+    """Debian's Chromium, headless (as root it needs no sandbox)."""
+    return subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu",
+                           "--hide-scrollbars", *args], capture_output=True, text=True,
+                          timeout=120, check=True)
+
+
+def test_the_report_page_in_a_browser(study):
+    """The page in headless Chromium: no script or console error, every figure decodes, every
+    contents link lands on its section; and a screenshot of its first screen (1280 x 900) in
+    outputs/browser/ for a person to look at."""
+    if shutil.which("chromium") is None:
+        pytest.skip("no chromium on this machine: the report's browser test needs Debian's "
+                    "chromium package (.ci/run installs it)")
+    out = study / "report_browser"
+    write_report(dirs(study), out)
+    page = (out / "report.html").read_text()
+    checked = out / "report_checked.html"
+    checked.write_text(page.replace("<head>", "<head>" + BROWSER_CHECK, 1))
+    dom = chromium("--virtual-time-budget=10000", "--dump-dom", checked.as_uri()).stdout
+    found = re.search(r"<pre id=\"browser-check\">(.*?)</pre>", dom, re.S)
+    assert found, dom[-2000:]
+    result = json.loads(html.unescape(found.group(1)))
+    figures = page.count("<figure>")
+    assert result["images"] == figures > 0 and result["undecoded"] == []
+    assert result["links"] == page.count("<h2 id=") > 5 and result["dead"] == []
+    assert result["errors"] == []
+    shots = ROOT / "outputs" / "browser"
+    shots.mkdir(parents=True, exist_ok=True)
+    chromium("--window-size=1280,900", f"--screenshot={shots / 'report_first_screen.png'}",
+             (out / "report.html").as_uri())
+    assert (shots / "report_first_screen.png").stat().st_size > 10_000

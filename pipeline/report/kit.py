@@ -110,11 +110,13 @@ def write_table_files(frame: pd.DataFrame, out: Path, name: str,
 
 
 def html_table(header: list[str], rows: list[list[str]]) -> str:
+    """A table of text cells (escaped) for the page."""
     esc = html.escape
     head = "".join(f"<th>{esc(h)}</th>" for h in header)
     body = "".join("<tr>" + "".join(f"<td>{esc(str(c))}</td>" for c in row) + "</tr>"
                    for row in rows)
-    return f"<table><tr>{head}</tr>{body}</table>"
+    # in a scrolling box: a wide table scrolls inside the page instead of widening it
+    return f"<div class='table'><table><tr>{head}</tr>{body}</table></div>"
 
 
 def direction(ts: pd.DataFrame) -> float:

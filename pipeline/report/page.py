@@ -18,6 +18,7 @@ import html
 import math
 import multiprocessing
 import os
+import re
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -134,11 +135,7 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
     the paper study's), then ``sections`` (the standard tests' HTML parts), the gaps and the
     provenance."""
     esc = html.escape
-    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>lsd-study report"
-             "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
-             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 6px}"
-             ".gap{color:#b00000}</style></head><body><h1>lsd-study report</h1>",
-             *_about_parts(study)]
+    parts = _about_parts(study)
     if tables:
         parts += paper_parts(tables, out)
         parts.append("<h2>Which runs fill Table 1 and the figures</h2>")
@@ -164,11 +161,52 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
                      commit, started])
     parts.append(html_table(["sweep", "job", "run id", "diff", "manoeuvre", "speed (m/s)",
                               "status", "git commit", "simulated (UTC)"], rows))
-    parts.append("</body></html>\n")
     path = out / "report.html"
-    text = "\n".join(parts)
+    text = page_html("lsd-study report", "\n".join(parts))
     storage.write_atomic(path, lambda tmp: Path(tmp).write_text(text))
     return path
+
+
+#: The page's stylesheet, embedded: the page stands alone (no external files or network).
+STYLE = """
+body{font:15px/1.5 system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;color:#222;
+ max-width:1100px;margin:0 auto;padding:1em 2em 4em}
+h1{font-size:1.8em;margin:.6em 0 .2em}h2{font-size:1.35em;margin:2em 0 .5em;
+ padding-top:.4em;border-top:2px solid #ddd}h3{font-size:1.1em;margin:1.4em 0 .4em}
+nav{background:#f6f7f9;border:1px solid #e2e4e8;border-radius:6px;padding:.6em 1.2em;
+ margin:1em 0 2em}nav h2{border:0;margin:.3em 0;padding:0;font-size:1.1em}
+nav ol{margin:.3em 0;columns:2;column-gap:2em}a{color:#1a5fb4}
+div.table{overflow-x:auto;margin:.6em 0 1em}
+table{border-collapse:collapse;font-size:.85em;font-variant-numeric:tabular-nums}
+th,td{border:1px solid #d6d8dc;padding:3px 8px;text-align:left;vertical-align:top}
+th{background:#eef0f3}tr:nth-child(even) td{background:#fafbfc}
+figure{margin:1.5em 0}figure img{display:block;width:100%;max-width:1100px;height:auto;
+ border:1px solid #eee}figcaption{font-size:.9em;color:#444;margin-top:.4em}
+.gap{color:#b00000}
+"""
+_SECTION = re.compile(r"<h2>(.*?)</h2>")
+_CAPTION = re.compile(r"<figcaption>(.*?)</figcaption>", re.S)
+
+
+def page_html(title: str, body: str) -> str:
+    """The page around ``body``: the stylesheet, the title, a table of contents of the
+    ``<h2>`` sections (each given an id) and the figures' captions numbered in order."""
+    sections: list[str] = []
+
+    def section(match: re.Match) -> str:
+        sections.append(match.group(1))
+        return f"<h2 id='s{len(sections)}'>{match.group(1)}</h2>"
+
+    figures = iter(range(1, 10_000))
+    body = _CAPTION.sub(lambda m: f"<figcaption><b>Figure {next(figures)}.</b> "
+                                  f"{m.group(1)}</figcaption>", _SECTION.sub(section, body))
+    contents = "".join(f"<li><a href='#s{k}'>{text}</a></li>"
+                       for k, text in enumerate(sections, start=1))
+    return (f"<!doctype html><html lang='en'><head><meta charset='utf-8'>"
+            f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
+            f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>"
+            f"<h1>{html.escape(title)}</h1><nav><h2>Contents</h2><ol>{contents}</ol></nav>\n"
+            f"{body}\n</body></html>\n")
 
 
 _FORKED: dict[str, Any] = {}  # what a forked figure worker draws from (draw_figures)

@@ -348,24 +348,25 @@ def write_tables(study: Study, out: Path) -> dict[str, pd.DataFrame]:
 
 
 CAPTIONS = {
-    "fig02": "Fig. 2 (a) normalised plate locking characteristic against input torque, drive "
-             "and coast, preload region shaded; (b) normalised plate friction against speed "
-             "difference.",
-    "fig03": "Fig. 3 (a) normalised viscous coupling locking characteristic; (b) viscosity of "
-             "the VC fluid against shear rate.",
-    "fig04": "Fig. 4 (b) normalised VCP locking characteristic at several input torques.",
-    "fig06": "Fig. 6 (a) road wheel angle and (b) front wheel speed difference against "
-             "lateral acceleration on the 30 m skid pan (0.2 g acceleration request).",
-    "fig07": "Fig. 7 (a) front tyre loads and (b) front wheel speeds of the VCP differential "
-             "on the skid pan.",
-    "fig08": "Fig. 8 road wheel angle, throttle, differential and total yaw moment, "
-             "15 m/s corner (sub-limit).",
-    "fig09": "Fig. 9 front tyre force saturation, open and VCP, 15 m/s: each force over its "
-             "pure-slip limit at the current load, and (dotted) their combination on the "
-             "friction ellipse, sqrt((Fx/Fx,peak)^2 + (Fy/Fy,peak)^2): 1 is all the tyre "
-             "can give.",
-    "fig10": "Fig. 10 as Fig. 8 at 27.5 m/s (on the limit).",
-    "fig11": "Fig. 11 as Fig. 9 at 27.5 m/s.",
+    "fig02": "The paper's Fig. 2: (a) normalised plate locking characteristic against input "
+             "torque, drive and coast, preload region shaded; (b) normalised plate friction "
+             "against speed difference.",
+    "fig03": "The paper's Fig. 3: (a) normalised viscous coupling locking characteristic; "
+             "(b) viscosity of the VC fluid against shear rate.",
+    "fig04": "The paper's Fig. 4: (b) normalised VCP locking characteristic at several input "
+             "torques.",
+    "fig06": "The paper's Fig. 6: (a) road wheel angle and (b) front wheel speed difference "
+             "against lateral acceleration on the 30 m skid pan (0.2 g acceleration request).",
+    "fig07": "The paper's Fig. 7: (a) front tyre loads and (b) front wheel speeds of the VCP "
+             "differential on the skid pan.",
+    "fig08": "The paper's Fig. 8: road wheel angle, throttle, differential and total yaw "
+             "moment, 15 m/s corner (sub-limit).",
+    "fig09": "The paper's Fig. 9: front tyre force saturation, open and VCP, 15 m/s: each "
+             "force over its pure-slip limit at the current load, and (dotted) their "
+             "combination on the friction ellipse, sqrt((Fx/Fx,peak)^2 + (Fy/Fy,peak)^2): 1 "
+             "is all the tyre can give.",
+    "fig10": "The paper's Fig. 10: as Fig. 8 at 27.5 m/s (on the limit).",
+    "fig11": "The paper's Fig. 11: as Fig. 9 at 27.5 m/s.",
 }
 
 

@@ -22,7 +22,7 @@ from pipeline.results import Study
 #: What the paper's parts and the standard tests' sections already present against: a sweep
 #: over anything else gets a section of its own (:func:`swept_section`).
 PRESENTED = ("diff", "manoeuvre", "manoeuvre.speed_mps",
-             "manoeuvre.initial_lateral_acceleration_mps2")
+             "manoeuvre.initial_lateral_acceleration_mps2", "manoeuvre.gear_above_rule")
 
 
 def swept_figure(study: Study, out: Path, runs: pd.DataFrame, name: str) -> list[Path]:
