@@ -42,14 +42,12 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from hydra._internal.config_loader_impl import ConfigLoaderImpl, get_overrides_dirname
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.types import Override
 from hydra.core.utils import (
     JobReturn,
     JobRuntime,
     JobStatus,
-    _flush_loggers,
     configure_log,
     env_override,
     filter_overrides,
@@ -58,8 +56,16 @@ from hydra.core.utils import (
 from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
-from omegaconf._utils import OmegaConfDumper
 
+from pipeline.hydra_private import (
+    apply_value_overrides,
+    flush_loggers,
+    overrides_dirname,
+    raw_value,
+    reopen_stream,
+    replace_list,
+    str_representer,
+)
 from pipeline.sweeper import covering_subset, group_checker, is_structural, parse_override
 
 log = logging.getLogger(__name__)
@@ -82,7 +88,7 @@ class _FastDumper(yaml.CDumper):
     LibYAML's emitter: the same text as ``OmegaConf.to_yaml``, about 10 times faster."""
 
 
-_FastDumper.add_representer(str, OmegaConfDumper.str_representer)
+_FastDumper.add_representer(str, str_representer)
 
 
 def dump_yaml(plain: Any) -> str:
@@ -228,7 +234,7 @@ def first_difference(ours: Any, hydra: Any, path: str = "") -> str | None:
 def apply_values(cfg: DictConfig, overrides: list[Override]) -> None:
     """Apply parsed value overrides to a composed config as Hydra does (its applicator: the
     struct flag and the structured schemas type and check each value)."""
-    ConfigLoaderImpl._apply_overrides_to_config(overrides, cfg)
+    apply_value_overrides(cfg, overrides)
 
 
 #: Hydra's job log file (hydra/conf/hydra/job_logging/default.yaml): formatted directly, any
@@ -350,9 +356,8 @@ class StructureCache:
         app = [o for o in parsed if not o.is_hydra_override()]
         dirname = entry.hydra_base["job"]["config"]["override_dirname"]
         task_lines = [o.input_line for o in app]
-        override_dirname = get_overrides_dirname(
-            overrides=app, kv_sep=dirname["kv_sep"], item_sep=dirname["item_sep"],
-            exclude_keys=dirname["exclude_keys"])
+        override_dirname = overrides_dirname(app, dirname["kv_sep"], dirname["item_sep"],
+                                             dirname["exclude_keys"])
         node = job.cfg.hydra
         with read_write(node), open_dict(node):
             _set_lines(node.overrides.task, task_lines)
@@ -401,7 +406,7 @@ def _set_lines(node: ListConfig, lines: list[str]) -> None:
     """Set a list of strings in place, only its items that differ (assigning a new list to a
     schema-typed node costs more than the rest of a job's config)."""
     if len(node) != len(lines):
-        node._set_value(lines)
+        replace_list(node, lines)
         return
     for i, line in enumerate(lines):
         if node[i] != line:
@@ -411,17 +416,16 @@ def _set_lines(node: ListConfig, lines: list[str]) -> None:
 def _subdir(hydra: DictConfig, num: int) -> str:
     """``hydra.sweep.subdir`` of job ``num``: Hydra's default ``${hydra.job.num}`` directly,
     any other template resolved by OmegaConf."""
-    template = hydra.sweep._get_node("subdir")._value()
+    template = raw_value(hydra.sweep, "subdir")
     return str(num) if template == "${hydra.job.num}" else str(hydra.sweep.subdir)
 
 
 def _plain_value(cfg: DictConfig, key: str) -> Any:
     """The plain data (unresolved, as ``to_container``) of the dotted ``key`` of ``cfg``."""
     parent, _, leaf = key.rpartition(".")
-    node = (OmegaConf.select(cfg, parent) if parent else cfg)._get_node(leaf)
-    if OmegaConf.is_config(node):
-        return _plain(node)
-    value = node._value()
+    value = raw_value(OmegaConf.select(cfg, parent) if parent else cfg, leaf)
+    if OmegaConf.is_config(value):
+        return _plain(value)
     return value.name if isinstance(value, Enum) else value
 
 
@@ -486,7 +490,7 @@ class JobLogging:
                         if template == HYDRA_LOG_FILE
                         else str(log_config.handlers[name].filename))
             handler.baseFilename = os.path.abspath(filename)
-            previous = handler.setStream(handler._open())
+            previous = handler.setStream(reopen_stream(handler))
             if previous is not None:
                 previous.close()
 
@@ -593,7 +597,7 @@ def run_study_job(context: HydraContext, task: TaskFunction, job: JobConfig) -> 
             finally:
                 _RUNNING.clear()
         ret.task_name = JobRuntime.instance().get("name")
-        _flush_loggers()
+        flush_loggers()
         context.callbacks.on_job_end(config=config, job_return=ret)
         return ret
     finally:
