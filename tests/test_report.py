@@ -227,7 +227,8 @@ def test_report_on_a_users_sweep_explains_itself_and_stands_alone(preload, tmp_p
     assert "docs/reproduction.md" in page
     images = re.findall(r"<img src='([^']*)'", page)
     assert len(images) == 10 and all(src.startswith("data:image/png;base64,") for src in images)
-    assert not re.findall(r"(?:src|href)=['\"](?!data:)", page)  # no file it needs beside it
+    # no file it needs beside it (in-page links to its own sections are fine)
+    assert not re.findall(r"(?:src|href)=['\"](?!data:|#)", page)
     for text in (page, (out / "swept_0.md").read_text(), (out / "table1.md").read_text()):
         assert not re.search(r"-0\.0+(?![0-9])", text)  # a zero printed as -0.00
 
