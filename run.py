@@ -25,4 +25,5 @@ def main(cfg: DictConfig) -> None:
 
 if __name__ == "__main__":
     cli.refuse_unrunnable(sys.argv[1:])
+    cli.refuse_unknown_keys(sys.argv[1:])
     main()  # a multirun with failed jobs exits 1 from its summary callback

@@ -8,6 +8,8 @@ internal ``schema/*`` groups.
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import re
 import shutil
 import sys
@@ -15,6 +17,8 @@ import textwrap
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
+
+from pipeline.schema import SCHEMAS
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 #: conf/ folders that are not groups a user picks an option from.
@@ -65,6 +69,34 @@ def refuse_unrunnable(argv: list[str]) -> None:
         print("error: --cfg shows one job's config and cannot be combined with -m; drop -m "
               "and give one job's values (python run.py diff=vcp --cfg job)", file=sys.stderr)
         sys.exit(2)
+
+
+def unknown_key_message(override: str) -> str | None:
+    """The one line for a value override of a physics group's key that no option of the
+    group has (``diff.preload=2000``): the closest keys of the group, instead of Hydra's advice
+    to append it with ``+``; None for a known key or anything else."""
+    key, sep, _ = override.partition("=")
+    group, dot, name = key.partition(".")
+    if not sep or not dot or override.startswith(("+", "~", "-")) or group not in SCHEMAS:
+        return None
+    name = name.split(".")[0]
+    names = [f.name for f in dataclasses.fields(SCHEMAS[group])]
+    if name in names:
+        return None
+    close = difflib.get_close_matches(name, names, n=3, cutoff=0.5)
+    hint = (f"did you mean {' or '.join(f'{group}.{c}' for c in close)}?" if close
+            else f"its keys: {', '.join(names)}")
+    return (f"error: {override}: {group} has no key {name!r}; {hint} (python run.py --cfg "
+            f"job shows every key of the chosen options)")
+
+
+def refuse_unknown_keys(argv: list[str]) -> None:
+    """Exit status 2 with :func:`unknown_key_message` for the first unknown key of ``argv``."""
+    for override in argv:
+        message = unknown_key_message(override)
+        if message is not None:
+            print(message, file=sys.stderr)
+            sys.exit(2)
 
 
 def refuse_optimisation(config: DictConfig) -> None:

@@ -52,3 +52,27 @@ def test_an_optimisation_preset_swept_by_run_py_is_one_line(tmp_path):
         "error: this config has an optimise node (a setup optimisation preset); run it with "
         "python -m pipeline.optimise -m, not python run.py -m"]
     assert not (tmp_path / "s" / "0").exists()
+
+
+@pytest.mark.parametrize(("override", "hint"), [
+    ("diff.preload=2000", "did you mean diff.preload_n or diff.preload_torque_nm?"),
+    ("manoeuvre.speed=15", "did you mean manoeuvre.speed_mps?"),
+    ("tyre.scalling.LMUY=1.4", "did you mean tyre.scaling?"),
+])
+def test_a_misspelt_key_names_the_closest_keys(tmp_path, override, hint):
+    """Not Hydra's advice to append the key with '+', which only leads to 'unknown key'."""
+    done = run([override], tmp_path, check=False)
+    assert done.returncode == 2 and "+" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        f"error: {override}: {override.split('.')[0]} has no key "
+        f"'{override.split('.')[1].split('=')[0]}'; {hint} (python run.py --cfg job shows "
+        "every key of the chosen options)"]
+
+
+def test_known_keys_sweeps_and_other_overrides_pass():
+    for override in ("diff.preload_n=0,2000", "manoeuvre.speed_mps=range(15,28,1)",
+                     "tyre.scaling.LMUY=1.4", "diff=vcp", "+experiment=table1",
+                     "store_dir=/tmp/x", "hydra.job.chdir=false", "-m", "+diff.extra=1",
+                     "vehicle.mass_kg=1100"):
+        assert cli.unknown_key_message(override) is None, override
+    assert "its keys: mass_kg, " in cli.unknown_key_message("vehicle.zzzz=1")
