@@ -21,9 +21,20 @@ def job_dirs(sweep_dir: Path) -> list[Path]:
     return sorted(dirs, key=lambda p: int(p.name))
 
 
+def _in_sweep(job_dir: Path, table: pa.Table) -> pa.Table:
+    """A job's row as the sweep's: its time series path relative to the sweep folder (the
+    job's own summary gives it relative to the job's folder; one written before that gave it
+    relative to the sweep's already, ``<job>/timeseries.parquet``, and is kept)."""
+    paths = [f"{job_dir.name}/{p}" if p and "/" not in p else p
+             for p in table["timeseries"].to_pylist()]
+    return table.set_column(table.schema.get_field_index("timeseries"), "timeseries",
+                            pa.array(paths, pa.string()))
+
+
 def collect(sweep_dir: Path) -> pa.Table:
-    """Every job's summary row (jobs without one, e.g. killed, are absent)."""
-    tables = [storage.read_table(d / SUMMARY) for d in job_dirs(sweep_dir)
+    """Every job's summary row (jobs without one, e.g. killed, are absent), its time series
+    path relative to the sweep folder."""
+    tables = [_in_sweep(d, storage.read_table(d / SUMMARY)) for d in job_dirs(sweep_dir)
               if (d / SUMMARY).is_file()]
     if not tables:
         raise storage.StoreError(f"{sweep_dir}: no job summaries")

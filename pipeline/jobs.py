@@ -111,7 +111,7 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
         **{k: v for k, v in overrides.items() if k not in ("diff", "manoeuvre")},
     }
     try:
-        row.update(_simulate_or_reuse(cfg, out_dir, sweep_dir))
+        row.update(_simulate_or_reuse(cfg, out_dir))
     except INPUT_ERRORS as err:
         if not multirun:
             if os.environ.get("HYDRA_FULL_ERROR") == "1":
@@ -162,7 +162,7 @@ def stored_run(physics: dict[str, Any], store: Path, force: bool = False
     return rid, stored, cache_hit
 
 
-def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[str, Any]:
+def _simulate_or_reuse(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     store = Path(to_absolute_path(cfg.store_dir))
     rid, stored, cache_hit = stored_run(physics_config(cfg, task_plain(cfg)), store,
                                         cfg.force)
@@ -172,7 +172,7 @@ def _simulate_or_reuse(cfg: DictConfig, out_dir: Path, sweep_dir: Path) -> dict[
     return {
         "run_id": rid, "status": stored["status"], "error": stored["error"],
         **{name: stored[name] for name in RESULT_COLUMNS},
-        "timeseries": (out_dir / storage.TIMESERIES).relative_to(sweep_dir).as_posix(),
+        "timeseries": storage.TIMESERIES,  # beside this row; a sweep's summary prefixes the job
         "cache_hit": cache_hit,
     }
 

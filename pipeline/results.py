@@ -6,8 +6,10 @@ Imports only :mod:`pipeline.storage` (and numpy, pandas): every reader builds on
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -16,6 +18,14 @@ from pipeline import storage
 
 #: Job-row columns that name a run's kind rather than a swept value.
 KINDS = ("diff", "manoeuvre")
+
+
+def timeseries_file(summary: Path, row: Mapping[str, Any]) -> Path | None:
+    """The time series of a row of ``summary`` (a sweep's ``summary.parquet`` or a job's
+    own), whatever the working directory: its ``timeseries`` is relative to the summary's
+    folder. None for a row without one (a failed job)."""
+    path = row["timeseries"]
+    return (summary.resolve().parent / path) if path else None
 
 
 def swept(runs: pd.DataFrame) -> list[str]:
@@ -92,15 +102,15 @@ def load_study(dirs: list[Path]) -> Study:
         frame = storage.read_table(summary).to_pandas()
         paths, checksums = [], []
         for _, row in frame.iterrows():
-            job_dir = (directory / row["timeseries"]).parent if row["timeseries"] else None
+            series = timeseries_file(summary, row)
             sha = None
-            if job_dir is not None:
+            if series is not None:
                 try:
-                    sha = storage.load_provenance(job_dir)["sha256"][storage.TIMESERIES]
+                    sha = storage.load_provenance(series.parent)["sha256"][storage.TIMESERIES]
                 except storage.StoreError as err:
                     gaps.append(f"corrupt run {row['run_id']} ({row['diff']}, "
                                 f"{row['manoeuvre']}): {err}")
-            paths.append(str(directory / row["timeseries"]) if sha else "")
+            paths.append(str(series) if sha else "")
             checksums.append(sha)
         frame["timeseries_path"], frame["timeseries_sha256"] = paths, checksums
         frame.loc[frame["timeseries_sha256"].isna() & (frame["status"] == "ok"),

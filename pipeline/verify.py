@@ -23,6 +23,7 @@ from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline import storage
 from pipeline.build import build_inputs, tir_path
 from pipeline.identity import code_digest
+from pipeline.results import timeseries_file
 
 
 @dataclass(frozen=True)
@@ -77,12 +78,14 @@ def verify_run(job_dir: Path, tolerance: float) -> tuple[bool, str, float, str]:
 def verify_sweep(sweep_dir: Path, tolerance: float = 0.0) -> list[Check]:
     """Check every job of a sweep that has a stored run."""
     checks = []
-    for row in storage.read_table(sweep_dir / storage.SUMMARY).to_pylist():
-        if not row["run_id"] or not row["timeseries"]:
+    summary = sweep_dir / storage.SUMMARY
+    for row in storage.read_table(summary).to_pylist():
+        series = timeseries_file(summary, row)
+        if not row["run_id"] or series is None:
             checks.append(Check(row["job"], "-", True, "-", math.nan,
                                 f"no stored run ({row['error']})"))
             continue
-        ok, worst, diff, note = verify_run((sweep_dir / row["timeseries"]).parent, tolerance)
+        ok, worst, diff, note = verify_run(series.parent, tolerance)
         checks.append(Check(row["job"], row["run_id"], ok, worst, diff, note))
     return checks
 

@@ -64,6 +64,30 @@ def test_two_by_two_sweep_rows_columns_dtypes(sweep):
             f"job {r['job']} (jobs 0-3) run_id={r['run_id']}") == 1
 
 
+def test_every_summary_row_opens_its_time_series_from_anywhere(sweep, tmp_path, monkeypatch):
+    """results.timeseries_file: the path of a row of the sweep's summary or of a job's own
+    one, relative to that summary's folder, opens with pandas whatever the working folder."""
+    import pandas as pd
+
+    from pipeline.results import timeseries_file
+
+    tmp, _ = sweep
+    sweep_dir = tmp / "sweep"
+    monkeypatch.chdir(tmp_path)  # neither the project nor the sweep
+    summaries = [sweep_dir / "summary.parquet",
+                 *sorted(sweep_dir.glob("[0-9]*/summary.parquet"))]
+    assert len(summaries) == 5
+    opened = []
+    for path in summaries:
+        for row in pd.read_parquet(path).to_dict("records"):
+            series = pd.read_parquet(timeseries_file(path, row))
+            opened.append((row["run_id"], len(series)))
+    # each job's run twice: once from the sweep's summary, once from its own
+    assert sorted(opened[:4]) == sorted(opened[4:])
+    job_row = pd.read_parquet(sweep_dir / "2" / "summary.parquet").iloc[0]
+    assert job_row["timeseries"] == "timeseries.parquet"
+
+
 def test_job_dirs_hold_results_and_provenance(sweep):
     tmp, _ = sweep
     job = tmp / "sweep" / "1"
