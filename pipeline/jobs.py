@@ -127,8 +127,10 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
     # a view of the stored run (rewritten by a rerun), so not fsynced (storage.write_bytes)
     storage.write_table(storage.table_from_rows([row], row["run_id"]), out_dir / SUMMARY,
                         sync=False)
-    log.info(_progress_line(row, overrides, sweep_dir if multirun else None,
-                            time.perf_counter() - started))
+    line = _progress_line(row, overrides, sweep_dir if multirun else None,
+                          time.perf_counter() - started)
+    # a single run says where its files are (a sweep's are its numbered folders)
+    log.info(line if multirun else f"{line}; files in {out_dir}")
     if not multirun and row["status"] != "ok":
         print(f"run failed: {row['error']}", file=sys.stderr)
         sys.exit(1)
