@@ -20,12 +20,12 @@ from pipeline import storage
 KINDS = ("diff", "manoeuvre")
 
 
-def timeseries_file(summary: Path, row: Mapping[str, Any]) -> Path | None:
+def timeseries_file(summary: str | Path, row: Mapping[str, Any]) -> Path | None:
     """The time series of a row of ``summary`` (a sweep's ``summary.parquet`` or a job's
     own), whatever the working directory: its ``timeseries`` is relative to the summary's
     folder. None for a row without one (a failed job)."""
     path = row["timeseries"]
-    return (summary.resolve().parent / path) if path else None
+    return (Path(summary).resolve().parent / path) if path else None
 
 
 def swept(runs: pd.DataFrame) -> list[str]:

@@ -94,7 +94,8 @@ def _about_parts(study: Study) -> list[str]:
                  "turns the car in; a negative differential yaw moment opposes the turn "
                  "(understeer), as in the paper. Table 1's cells read ours (paper, ours - "
                  "paper). Each figure's caption says what it shows; a missing run is named on "
-                 "the figure and listed at the end.</p>")
+                 "the figure and listed at the end. docs/reading_data.md in the project gives "
+                 "every channel's unit and sign.</p>")
     parts.append("<h3>Known gaps against the paper</h3><ul>" + "".join(
         f"<li>{esc(g)}</li>" for g in KNOWN_GAPS) + "</ul><p>docs/reproduction.md in the "
         "project goes through every finding of the paper, with the numbers and the "
