@@ -20,6 +20,7 @@ optuna < 3, which cannot keep a study in SQLite beside SQLAlchemy 2.
 
 from __future__ import annotations
 
+import logging
 import math
 import sys
 import warnings
@@ -29,6 +30,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import hydra
+from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.types import ChoiceSweep, IntervalSweep, RangeSweep
 from hydra.core.plugins import Plugins
 from hydra.plugins.sweeper import Sweeper
@@ -43,6 +45,8 @@ from pipeline.identity import physics_config
 from pipeline.jobs import INPUT_ERRORS, stored_run
 from pipeline.launcher import task_plain
 from pipeline.sweeper import parse_override
+
+log = logging.getLogger("lsd_study")
 
 DIRECTIONS = ("minimize", "maximize")
 #: NSGA-II's crossovers (Optuna's classes): simulated binary crossover, the operator of Deb et
@@ -254,6 +258,8 @@ class OptunaStudySweeperBase(Sweeper):
                 else:
                     study.tell(trial, values)
         write_trials(study, metrics, sweep_dir)
+        for line in closing_lines(study, directions, sweep_dir):
+            print(line, flush=True)
         return study
 
 
@@ -370,9 +376,36 @@ def write_trials(study: Any, metrics: Sequence[str], sweep_dir: Path) -> None:
     storage.write_bytes(sweep_dir / storage.RESULTS, text.encode())
 
 
+def closing_lines(study: Any, directions: dict[str, str], sweep_dir: Path) -> list[str]:
+    """What a finished (or resumed and already finished) optimisation says: its trials, the
+    Pareto front's size, the best setup per objective and where its files are."""
+    import optuna
+
+    done = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    failed = _finished(study) - len(done)
+    lines = [f"optimisation {study.study_name}: {len(done)} trials complete, {failed} failed; "
+             f"Pareto front of {len(study.best_trials)} setups; {sweep_dir} "
+             f"({storage.TRIALS}, {storage.RESULTS})"]
+    for k, (metric, direction) in enumerate(directions.items()):
+        if not done:
+            break
+        pick = min if direction == "minimize" else max
+        best = pick(done, key=lambda t, k=k: t.values[k])
+        setup = ", ".join(f"{key}={value:.6g}" if isinstance(value, float) else
+                          f"{key}={value}" for key, value in best.params.items())
+        lines.append(f"  best {metric} ({direction}): {best.values[k]:.6g}, trial "
+                     f"{best.number}: {setup}")
+    return lines
+
+
 @hydra.main(config_path="../conf", config_name="optimise", version_base="1.3")
 def main(cfg: DictConfig) -> dict[str, Any]:
-    return evaluate(cfg)
+    result = evaluate(cfg)
+    # the trial's line in its job log (and on the console)
+    objectives = ", ".join(f"{k}={v:.6g}" for k, v in result["objectives"].items())
+    log.info(f"trial {HydraConfig.get().job.num}: {objectives}"
+             + "".join(f"; {k}: {e}" for k, e in result["errors"].items() if e))
+    return result
 
 
 if __name__ == "__main__":

@@ -78,6 +78,16 @@ def test_same_seed_same_trials_and_a_rerun_continues_without_repeating(tmp_path)
     assert [t["trial"] for t in resumed] == list(range(6))
     assert resumed[:4] == a  # the finished trials kept, none repeated
     assert all(t["state"] == "COMPLETE" and t["manoeuvre_time_s"] > 7.0 for t in resumed)
+    # a finished study run again says what it found, and launches nothing
+    again = optimise([*CORNER_ONLY, "hydra.sweeper.n_trials=6", f"hydra.sweep.dir={first}"],
+                     tmp_path).stdout.splitlines()
+    best = min(resumed, key=lambda t: t["manoeuvre_time_s"])
+    assert again[-2] == (f"optimisation optimise_plate: 6 trials complete, 0 failed; Pareto "
+                         f"front of 1 setups; {first} (trials.parquet, optimization_results.yaml)")
+    assert again[-1] == (f"  best manoeuvre_time_s (minimize): {best['manoeuvre_time_s']:.6g}, "
+                         f"trial {best['trial']}: diff.ramp_angle_drive_deg="
+                         f"{best['param.diff.ramp_angle_drive_deg']:.6g}")
+    assert not any("Launching" in line for line in again)
 
 
 def _study_trials(sweep):
