@@ -117,10 +117,13 @@ class Differential:
     A model names itself (``kind``, the ``conf/diff`` option), lists its parameter groups
     (``parts``: attribute name -> parameter dataclass, filled from the flat config), and gives
     its locking-torque capacity; the table and the kernel record follow from that.
-    ``spool`` marks a model whose pair never slips.
+    ``spool`` marks a model whose pair never slips. ``label`` says what it is in a line and
+    ``colour`` is its line in the report's figures (a matplotlib colour).
     """
 
     kind: ClassVar[str]
+    label: ClassVar[str]
+    colour: ClassVar[str]
     parts: ClassVar[dict[str, type]] = {}
     spool: ClassVar[bool] = False
 

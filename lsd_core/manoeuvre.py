@@ -18,6 +18,15 @@ from lsd_core.path import Path
 from lsd_core.vehicle import VehicleConstants
 
 
+class Measure(NamedTuple):
+    """A number a manoeuvre measures: its :class:`lsd_core.simulate.Summary` field, SI unit
+    and what it is (the report's label, with its standard's clause where it has one)."""
+
+    name: str
+    unit: str
+    description: str
+
+
 class ManoeuvreModel(NamedTuple):
     """What the compiled loop reads of a manoeuvre: the target speed and the stop rule.
 
@@ -55,11 +64,13 @@ class Manoeuvre:
     """
 
     kind: ClassVar[str]
+    #: what the manoeuvre is, in a line (the report's list of manoeuvres)
+    description: ClassVar[str]
     prefix: ClassVar[str] = "manoeuvre"
     #: the config key that sets the start speed, named in errors about it
     start_speed_key: ClassVar[str]
-    #: the :class:`lsd_core.simulate.Summary` numbers :meth:`measures` sets
-    measured: ClassVar[tuple[str, ...]] = ()
+    #: the numbers :meth:`measures` sets (each a :class:`lsd_core.simulate.Summary` field)
+    measured: ClassVar[tuple[Measure, ...]] = ()
 
     def path(self) -> Path:
         """The racing line."""

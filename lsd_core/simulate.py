@@ -28,8 +28,9 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import MISSING, dataclass, field, fields
-from typing import ClassVar, NamedTuple
+from collections.abc import Iterable
+from dataclasses import MISSING, dataclass, field, fields, make_dataclass
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -92,7 +93,8 @@ from lsd_core.driver import (
     starting_gear,
     throttle_update,
 )
-from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel
+from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel, Measure
+from lsd_core.manoeuvres import MANOEUVRES
 from lsd_core.params import ParameterError, check_fields
 from lsd_core.path import Path, project
 from lsd_core.tyre import (
@@ -183,58 +185,57 @@ class SolverParams:
         return round(self.log_interval_s / self.dt_s)
 
 
-def _unit(unit: str, measured: bool = False, default=MISSING):
-    """A :class:`Summary` field: its SI unit; ``measured`` marks a number of the machine (wall
-    time), not of the physics, which a re-simulation need not reproduce."""
-    return field(default=default, metadata={"unit": unit, "measured": measured})
+def _field(name: str, kind: type, unit: str, description: str, measured: bool = False,
+           default=MISSING) -> tuple[str, type, Any]:
+    """A :class:`Summary` field: its SI unit and what it is; ``measured`` marks a number of
+    the machine (wall time), not of the physics, which a re-simulation need not reproduce."""
+    return name, kind, field(default=default, metadata={
+        "unit": unit, "description": description, "measured": measured})
 
 
-@dataclass(frozen=True)
-class Summary:
-    """The run's headline numbers (NaN where a number does not apply): the one result schema
-    of a run, from which the stored result, the job rows and verify's comparison come."""
+def _number(name: str, unit: str, description: str) -> tuple[str, type, Any]:
+    return _field(name, float, unit, description, default=math.nan)
 
-    status: str = _unit("")
-    error: str = _unit("")
-    # why the run ended, also when it ended well (a skid pan on its path error limit, or on
-    # the speed shortfall backstop): lsd_core.simulate.end_reason
-    end_reason: str = _unit("")
-    manoeuvre_time_s: float = _unit("s")
-    peak_lateral_acceleration_mps2: float = _unit("m/s^2")
-    lateral_acceleration_limit_mps2: float = _unit("m/s^2")
-    max_path_error_m: float = _unit("m")
-    end_time_s: float = _unit("s")
-    # the standard tests' own numbers (lsd_core.manoeuvres; NaN for the others)
-    # lift-off in a turn (ISO 9816:2018; lsd_core.manoeuvres.liftoff): the state at t0, then
-    # Annex B's values at the first response time (B.1 ... B.7) and the path deviation
-    initial_lateral_acceleration_mps2: float = _unit("m/s^2", default=math.nan)
-    liftoff_gear: float = _unit("", default=math.nan)
-    liftoff_engine_speed_radps: float = _unit("rad/s", default=math.nan)
-    liftoff_mean_deceleration_mps2: float = _unit("m/s^2", default=math.nan)
-    liftoff_max_sideslip_rad: float = _unit("rad", default=math.nan)
-    liftoff_max_sideslip_change_rad: float = _unit("rad", default=math.nan)
-    liftoff_sideslip_change_rad: float = _unit("rad", default=math.nan)
-    liftoff_path_radius_ratio: float = _unit("", default=math.nan)
-    liftoff_yaw_angle_difference_rad: float = _unit("rad", default=math.nan)
-    liftoff_yaw_velocity_ratio: float = _unit("", default=math.nan)
-    liftoff_path_deviation_m: float = _unit("m", default=math.nan)
-    max_steer_correction_rad: float = _unit("rad", default=math.nan)
-    max_yaw_rate_radps: float = _unit("rad/s", default=math.nan)
-    # steady-state circular driving (ISO 4138:2021; lsd_core.manoeuvres.steady_circle)
-    understeer_gradient_degpg: float = _unit("deg/g", default=math.nan)
-    sideslip_gradient_degpg: float = _unit("deg/g", default=math.nan)
-    roll_gradient_degpg: float = _unit("deg/g", default=math.nan)
-    characteristic_speed_mps: float = _unit("m/s", default=math.nan)
-    critical_speed_mps: float = _unit("m/s", default=math.nan)
-    lock_lateral_acceleration_mps2: float = _unit("m/s^2", default=math.nan)
+
+def measures_of(manoeuvres: Iterable[type[Manoeuvre]]) -> list[Measure]:
+    """The manoeuvres' own numbers, once each, in their order; a name two manoeuvres measure
+    (a subclass's) must have one unit, else TypeError."""
+    seen: dict[str, Measure] = {}
+    for manoeuvre in manoeuvres:
+        for measure in manoeuvre.measured:
+            if seen.setdefault(measure.name, measure).unit != measure.unit:
+                raise TypeError(f"{manoeuvre.__name__} measures {measure.name} in "
+                                f"{measure.unit!r}, another manoeuvre in "
+                                f"{seen[measure.name].unit!r}")
+    return list(seen.values())
+
+
+Summary = make_dataclass("Summary", [
+    _field("status", str, "", "ok or failed"),
+    _field("error", str, "", "why a failed run failed"),
+    # also when it ended well (a skid pan on its path error limit, or on the speed shortfall
+    # backstop): lsd_core.simulate.end_reason
+    _field("end_reason", str, "", "why the run ended"),
+    _number("manoeuvre_time_s", "s", "manoeuvre time (a timed manoeuvre)"),
+    _number("peak_lateral_acceleration_mps2", "m/s^2", "peak lateral acceleration"),
+    _number("lateral_acceleration_limit_mps2", "m/s^2",
+            "lateral acceleration limit (a test that runs to one)"),
+    _number("max_path_error_m", "m", "largest path error"),
+    _number("end_time_s", "s", "simulated time"),
+    *(_number(m.name, m.unit, m.description) for m in measures_of(MANOEUVRES.values())),
     # each tyre's frictional work over the run, and the four together: the tyre-wear proxy
-    # (lsd_core.tyre.friction_power_w); set for every run
-    tyre_work_fl_j: float = _unit("J", default=math.nan)
-    tyre_work_fr_j: float = _unit("J", default=math.nan)
-    tyre_work_rl_j: float = _unit("J", default=math.nan)
-    tyre_work_rr_j: float = _unit("J", default=math.nan)
-    tyre_work_total_j: float = _unit("J", default=math.nan)
-    sim_wall_time_s: float = _unit("s", measured=True, default=math.nan)
+    # (lsd_core.tyre.friction_power_w)
+    *(_number(f"tyre_work_{wheel}_j", "J", f"frictional work of the {wheel.upper()} tyre")
+      for wheel in WHEELS),
+    _number("tyre_work_total_j", "J", "frictional work of the four tyres"),
+    _field("sim_wall_time_s", float, "s", "wall time of the simulation", measured=True,
+           default=math.nan),
+], frozen=True, namespace={"__module__": __name__, "__doc__": (
+    "The run's headline numbers (NaN where a number does not apply): the one result schema of "
+    "a run, from which the stored result, the job rows and verify's comparison come. Its "
+    "fields are the numbers every run has, then each registered manoeuvre's own "
+    "(lsd_core.manoeuvre.Manoeuvre.measured), then each tyre's work; each field's metadata "
+    "holds its unit and description.")})
 
 
 #: The physics numbers of :class:`Summary` (what a re-simulation must reproduce).
@@ -257,7 +258,7 @@ def summary_numbers(manoeuvre: Manoeuvre) -> tuple[str, ...]:
             *(("manoeuvre_time_s",) if man.finishes_at_path_end else ()),
             *(("lateral_acceleration_limit_mps2",) if math.isfinite(man.end_path_error_m)
               else ()),
-            *manoeuvre.measured)
+            *(m.name for m in manoeuvre.measured))
 
 
 @dataclass(frozen=True)

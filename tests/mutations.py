@@ -154,7 +154,7 @@ MUTATIONS = [
              "friction_power_w(fx, fy, vcx - state[W_FL + i] * c.wheel_radius_m,",
              "friction_power_w(fx, fy, state[W_FL + i] * c.wheel_radius_m,"),
     Mutation("a standard test's numbers left undeclared", "summary numbers (optimiser)", S,
-             "            *manoeuvre.measured)", "            )"),
+             "            *(m.name for m in manoeuvre.measured))", "            )"),
     Mutation("a limit declared for every manoeuvre", "summary numbers (optimiser)", S,
              "if math.isfinite(man.end_path_error_m)\n              else ()",
              "if True\n              else ()"),

@@ -62,6 +62,9 @@ class ActiveDifferential(Differential):
     control: ActiveParams
 
     kind: ClassVar[str] = "active"
+    label: ClassVar[str] = (
+        "actively controlled clutch: a commanded locking torque through an actuator")
+    colour: ClassVar[str] = "#17becf"  # its line in every figure
     parts: ClassVar[dict[str, type]] = {"plate": PlateParams, "control": ActiveParams}
 
     def model(self) -> DiffModel:

@@ -15,6 +15,8 @@ class LockedDifferential(Differential):
     """T_lock = inf: the pair never slips (the lock-up rule keeps it stuck)."""
 
     kind: ClassVar[str] = "locked"
+    label: ClassVar[str] = "locked (spool): both wheels at one speed"
+    colour: ClassVar[str] = "#d62728"  # its line in every figure
     spool: ClassVar[bool] = True
 
     def locking_torque_nm(self, t_d_nm, omega_d_radps):

@@ -163,4 +163,8 @@ class PlateDifferential(Differential):
     plate: PlateParams
 
     kind: ClassVar[str] = "plate"
+    label: ClassVar[str] = (
+        "plate (Salisbury): locking torque from the input torque through ramp angles and a "
+        "preload (paper Eqs. 1-3)")
+    colour: ClassVar[str] = "#1f77b4"  # its line in every figure
     parts: ClassVar[dict[str, type]] = {"plate": PlateParams}

@@ -67,4 +67,6 @@ class TorsenDifferential(Differential):
     torsen: TorsenParams
 
     kind: ClassVar[str] = "torsen"
+    label: ClassVar[str] = "torque sensing (Torsen/Quaife type): a torque bias ratio"
+    colour: ClassVar[str] = "#ff7f0e"  # its line in every figure
     parts: ClassVar[dict[str, type]] = {"torsen": TorsenParams}

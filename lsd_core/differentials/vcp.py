@@ -18,4 +18,6 @@ class VcpDifferential(Differential):
     viscous: ViscousParams
 
     kind: ClassVar[str] = "vcp"
+    label: ClassVar[str] = "viscous combined plate: plate and viscous coupling together (Eqs. 5-6)"
+    colour: ClassVar[str] = "#9467bd"  # its line in every figure
     parts: ClassVar[dict[str, type]] = {"plate": PlateParams, "viscous": ViscousParams}

@@ -115,4 +115,7 @@ class ViscousDifferential(Differential):
     viscous: ViscousParams
 
     kind: ClassVar[str] = "vc"
+    label: ClassVar[str] = (
+        "viscous coupling: locking torque from the wheel speed difference (Eq. 4)")
+    colour: ClassVar[str] = "#2ca02c"  # its line in every figure
     parts: ClassVar[dict[str, type]] = {"viscous": ViscousParams}

@@ -30,6 +30,9 @@ class CornerManoeuvre(Manoeuvre):
     time_limit_s: float
 
     kind: ClassVar[str] = "corner"
+    description: ClassVar[str] = (
+        "the paper's constant-velocity corner: a straight, a 50 m radius bend and a straight "
+        "at a held speed; the manoeuvre time is start to end of the path")
     start_speed_key: ClassVar[str] = "manoeuvre.speed_mps"
 
     def __post_init__(self) -> None:

@@ -27,7 +27,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from lsd_core.differential import DiffModel
-from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel
+from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel, Measure
 from lsd_core.params import ParameterError, check_fields
 from lsd_core.path import Path, circle_path
 from lsd_core.units import RPM_PER_RADPS
@@ -114,10 +114,22 @@ class LiftoffManoeuvre(Manoeuvre):
     max_path_error_m: float
 
     kind: ClassVar[str] = "liftoff"
+    description: ClassVar[str] = (
+        "lift-off in a turn (ISO 9816): steady on a 40 m circle, throttle released")
     start_speed_key: ClassVar[str] = "manoeuvre.initial_lateral_acceleration_mps2"
-    measured: ClassVar[tuple[str, ...]] = (
-        "initial_lateral_acceleration_mps2", "liftoff_gear", "liftoff_engine_speed_radps",
-        *(f"liftoff_{name}" for name in PowerOffReaction._fields))
+    measured: ClassVar[tuple[Measure, ...]] = (
+        Measure("initial_lateral_acceleration_mps2", "m/s^2",
+                "initial lateral acceleration a_Y,0"),
+        Measure("liftoff_gear", "", "gear (clause 8.2)"),
+        Measure("liftoff_engine_speed_radps", "rad/s", "engine speed at t0"),
+        Measure("liftoff_mean_deceleration_mps2", "m/s^2", "B.1 mean deceleration t0..tn"),
+        Measure("liftoff_max_sideslip_rad", "rad", "B.2 max sideslip over the observation"),
+        Measure("liftoff_max_sideslip_change_rad", "rad", "B.3 max sideslip - initial"),
+        Measure("liftoff_sideslip_change_rad", "rad", "B.4 sideslip change at tn"),
+        Measure("liftoff_path_radius_ratio", "", "B.5 path radius ratio R_tn / R_0"),
+        Measure("liftoff_yaw_angle_difference_rad", "rad", "B.6 yaw angle - reference"),
+        Measure("liftoff_yaw_velocity_ratio", "", "B.7 yaw velocity / reference"),
+        Measure("liftoff_path_deviation_m", "m", "path deviation at tn (> 0 outwards)"))
 
     def __post_init__(self) -> None:
         # upper bounds: test-track sizes and durations, and beyond any car's steady limit

@@ -18,7 +18,7 @@ from typing import ClassVar
 import numpy as np
 
 from lsd_core.differential import DiffModel
-from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel
+from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel, Measure
 from lsd_core.params import check_fields
 from lsd_core.path import Path, circle_path
 from lsd_core.units import GRAVITY_MPS2
@@ -41,8 +41,13 @@ class SkidpanManoeuvre(Manoeuvre):
     time_limit_s: float
 
     kind: ClassVar[str] = "skidpan"
+    description: ClassVar[str] = (
+        "the paper's 30 m skid pan: steady, then a 0.2 g speed-up request until the path "
+        "error limit; the limit is the highest lateral acceleration held")
     start_speed_key: ClassVar[str] = "manoeuvre.initial_speed_mps"
-    measured: ClassVar[tuple[str, ...]] = ("lock_lateral_acceleration_mps2",)
+    measured: ClassVar[tuple[Measure, ...]] = (Measure(
+        "lock_lateral_acceleration_mps2", "m/s^2",
+        "lock point: lateral acceleration at which the slipping front wheels lock together"),)
 
     def __post_init__(self) -> None:
         # upper bounds: test-track sizes and durations (a run stays bounded in time and memory)

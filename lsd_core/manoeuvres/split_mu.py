@@ -18,7 +18,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel
+from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel, Measure
 from lsd_core.params import check_fields
 from lsd_core.path import Path, straight_path
 from lsd_core.units import GRAVITY_MPS2
@@ -36,8 +36,12 @@ class SplitMuManoeuvre(Manoeuvre):
     time_limit_s: float
 
     kind: ClassVar[str] = "split_mu"
+    description: ClassVar[str] = (
+        "straight-line acceleration with the left wheels on a low-friction surface")
     start_speed_key: ClassVar[str] = "manoeuvre.initial_speed_mps"
-    measured: ClassVar[tuple[str, ...]] = ("max_steer_correction_rad", "max_yaw_rate_radps")
+    measured: ClassVar[tuple[Measure, ...]] = (
+        Measure("max_steer_correction_rad", "rad", "largest road wheel angle the driver needs"),
+        Measure("max_yaw_rate_radps", "rad/s", "largest yaw rate"))
 
     def __post_init__(self) -> None:
         # upper bounds: test-track sizes and durations; the low side no grippier than the high

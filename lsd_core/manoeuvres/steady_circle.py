@@ -17,6 +17,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from lsd_core.manoeuvre import Measure
 from lsd_core.manoeuvres.skidpan import SkidpanManoeuvre
 from lsd_core.params import ParameterError
 from lsd_core.units import GRAVITY_MPS2
@@ -78,7 +79,15 @@ class SteadyCircleManoeuvre(SkidpanManoeuvre):
     linear_range_mps2: tuple[float, float]
 
     kind: ClassVar[str] = "steady_circle"
-    measured: ClassVar[tuple[str, ...]] = SteadyStateGradients._fields
+    description: ClassVar[str] = (
+        "steady-state circular driving (ISO 4138): a slow speed ramp on a 40 m circle, the "
+        "understeer gradient from the steer")
+    measured: ClassVar[tuple[Measure, ...]] = (
+        Measure("understeer_gradient_degpg", "deg/g", "understeer gradient K"),
+        Measure("sideslip_gradient_degpg", "deg/g", "sideslip gradient"),
+        Measure("roll_gradient_degpg", "deg/g", "roll gradient"),
+        Measure("characteristic_speed_mps", "m/s", "characteristic speed (K > 0)"),
+        Measure("critical_speed_mps", "m/s", "critical speed (K < 0)"))
 
     def __post_init__(self) -> None:
         super().__post_init__()

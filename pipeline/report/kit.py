@@ -1,8 +1,9 @@
-"""The report's shared kit: the differentials' colours, number formatting, figure files,
-tables (CSV, Markdown and HTML) and the record of a written section.
+"""The report's shared kit: the differentials' colours, the summary numbers' labels, number
+formatting, figure files, tables (CSV, Markdown and HTML) and the record of a written section.
 
-Imports only the standard library, numpy, pandas, matplotlib (lazily, :func:`pyplot`) and
-:mod:`pipeline.storage`: every report module may build on it.
+Imports only the standard library, numpy, pandas, matplotlib (lazily, :func:`pyplot`), the
+lsd_core registries and :mod:`pipeline.storage` and :mod:`pipeline.results`: every report
+module may build on it.
 """
 
 from __future__ import annotations
@@ -10,17 +11,29 @@ from __future__ import annotations
 import base64
 import html
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import pandas as pd
 
+from lsd_core.differentials import DIFFERENTIALS
+from lsd_core.simulate import Summary
 from pipeline import storage
 from pipeline.results import Study
 
-#: One colour per differential, used by every figure.
-DIFF_COLOURS = {"open": "#4d4d4d", "locked": "#d62728", "plate": "#1f77b4", "vc": "#2ca02c",
-                "vcp": "#9467bd", "torsen": "#ff7f0e", "active": "#17becf"}
+#: One colour per differential (its model's own), used by every figure.
+DIFF_COLOURS = {kind: model.colour for kind, model in DIFFERENTIALS.items()}
+SUMMARY_FIELDS = {f.name: f for f in fields(Summary)}
+#: A summary unit as the figures draw it: (the plotted unit, the factor from SI).
+PLOTTED_UNITS = {"rad": ("deg", math.degrees(1.0)), "rad/s": ("deg/s", math.degrees(1.0))}
+
+
+def number_label(name: str) -> tuple[str, float]:
+    """A summary number's axis label (its description and plotted unit) and the factor from
+    its SI unit to the plotted one, from the :data:`lsd_core.simulate.Summary` field."""
+    meta = SUMMARY_FIELDS[name].metadata
+    unit, factor = PLOTTED_UNITS.get(meta["unit"], (meta["unit"], 1.0))
+    return meta["description"] + (f" ({unit})" if unit else ""), factor
 
 
 def diffs_in_order(runs: pd.DataFrame) -> list[str]:

@@ -26,6 +26,8 @@ from typing import Any
 
 import pandas as pd
 
+from lsd_core.differentials import DIFFERENTIALS
+from lsd_core.manoeuvres import MANOEUVRES
 from pipeline import storage
 from pipeline.report import optimisation, standard
 from pipeline.report.kit import html_table, pyplot
@@ -39,31 +41,6 @@ from pipeline.report.paper import (
 )
 from pipeline.report.sweeps import PRESENTED, swept_figure, swept_section
 from pipeline.results import Study, load_study, swept
-
-#: What each manoeuvre is (the manoeuvre modules of lsd_core/manoeuvres hold the details).
-MANOEUVRES = {
-    "corner": "the paper's constant-velocity corner: a straight, a 50 m radius bend and a "
-              "straight at a held speed; the manoeuvre time is start to end of the path",
-    "skidpan": "the paper's 30 m skid pan: steady, then a 0.2 g speed-up request until the "
-               "path error limit; the limit is the highest lateral acceleration held",
-    "liftoff": "lift-off in a turn (ISO 9816): steady on a 40 m circle, throttle released",
-    "split_mu": "straight-line acceleration with the left wheels on a low-friction surface",
-    "steady_circle": "steady-state circular driving (ISO 4138): a slow speed ramp on a "
-                     "40 m circle, the understeer gradient from the steer",
-}
-
-
-#: What each differential model is (lsd_core/differentials).
-DIFFERENTIALS = {
-    "open": "open: equal torque to both wheels",
-    "locked": "locked (spool): both wheels at one speed",
-    "plate": "plate (Salisbury): locking torque from the input torque through ramp angles "
-             "and a preload (paper Eqs. 1-3)",
-    "vc": "viscous coupling: locking torque from the wheel speed difference (Eq. 4)",
-    "vcp": "viscous combined plate: plate and viscous coupling together (Eqs. 5-6)",
-    "torsen": "torque sensing (Torsen/Quaife type): a torque bias ratio",
-    "active": "actively controlled clutch: a commanded locking torque through an actuator",
-}
 
 
 def _about_parts(study: Study) -> list[str]:
@@ -86,9 +63,9 @@ def _about_parts(study: Study) -> list[str]:
     kinds = [k for k in MANOEUVRES if k in set(runs.get("manoeuvre", ()))]
     diffs = [k for k in DIFFERENTIALS if k in set(runs.get("diff", ()))]
     parts.append("<h3>Manoeuvres</h3><ul>" + "".join(
-        f"<li>{esc(k)}: {esc(MANOEUVRES[k])}</li>" for k in kinds) + "</ul>")
+        f"<li>{esc(k)}: {esc(MANOEUVRES[k].description)}</li>" for k in kinds) + "</ul>")
     parts.append("<h3>Differentials</h3><ul>" + "".join(
-        f"<li>{esc(DIFFERENTIALS[k])}</li>" for k in diffs) + "</ul>")
+        f"<li>{esc(DIFFERENTIALS[k].label)}</li>" for k in diffs) + "</ul>")
     parts.append("<h3>How to read it</h3><p>Numbers are SI (the unit ends each name: _s, "
                  "_mps2, _m, _rad). Steer and yaw moments are drawn into the turn: positive "
                  "turns the car in; a negative differential yaw moment opposes the turn "

@@ -9,14 +9,13 @@ and what they show for this car: docs/standard_tests.md.
 from __future__ import annotations
 
 import html
-import math
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from lsd_core.manoeuvres.liftoff import power_off_reaction
+from lsd_core.manoeuvres.liftoff import PowerOffReaction, power_off_reaction
 from lsd_core.manoeuvres.steady_circle import SteadyStateGradients
 from lsd_core.units import GRAVITY_MPS2, RPM_PER_RADPS
 from pipeline import storage
@@ -28,6 +27,7 @@ from pipeline.report.kit import (
     figure_html,
     html_table,
     legend,
+    number_label,
     pyplot,
     save,
     table_cells,
@@ -52,18 +52,8 @@ def _html(title: str, intro: str, table: pd.DataFrame, digits: dict[str, int],
     return "\n".join(parts)
 
 
-#: ISO 9816's characteristic values as the report draws them: (summary name, label, the
-#: factor from SI to the plotted unit).
-LIFTOFF_VALUES = (
-    ("liftoff_mean_deceleration_mps2", "B.1 mean deceleration t0..tn (m/s^2)", 1.0),
-    ("liftoff_max_sideslip_rad", "B.2 max sideslip, 3 s (deg)", math.degrees(1.0)),
-    ("liftoff_max_sideslip_change_rad", "B.3 max sideslip - initial (deg)", math.degrees(1.0)),
-    ("liftoff_sideslip_change_rad", "B.4 sideslip change at tn (deg)", math.degrees(1.0)),
-    ("liftoff_path_radius_ratio", "B.5 path radius ratio R_tn / R_0", 1.0),
-    ("liftoff_yaw_angle_difference_rad", "B.6 yaw angle - reference (deg)", math.degrees(1.0)),
-    ("liftoff_yaw_velocity_ratio", "B.7 yaw velocity / reference", 1.0),
-    ("liftoff_path_deviation_m", "path deviation at tn (m, > 0 outwards)", 1.0),
-)
+#: ISO 9816's characteristic values (Annex B's and the path deviation), as summary numbers.
+LIFTOFF_VALUES = tuple(f"liftoff_{name}" for name in PowerOffReaction._fields)
 
 
 def _liftoff_gears(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -116,7 +106,8 @@ def _liftoff_figure(study: Study, runs: pd.DataFrame, out: Path, name: str,
     rule, upper = _liftoff_gears(runs)
     plt = pyplot()
     fig, axes = plt.subplots(2, 4, figsize=(16, 7.5), constrained_layout=True)
-    for ax, (column, label, factor) in zip(axes.flat, LIFTOFF_VALUES, strict=True):
+    for ax, column in zip(axes.flat, LIFTOFF_VALUES, strict=True):
+        label, factor = number_label(column)
         for diff in diffs_in_order(rule):
             colour = DIFF_COLOURS.get(diff)
             rows = rule[rule["diff"] == diff].sort_values("initial_lateral_acceleration_mps2")
@@ -173,11 +164,11 @@ def liftoff_section(study: Study, out: Path) -> Section | None:
                                  f"{TRACE_LEVEL_MPS2:g} m/s^2, in clause 8.2's gear.")
 
     columns = ["diff", "initial_lateral_acceleration_mps2", "liftoff_gear",
-               "liftoff_engine_speed_radps", *(c for c, _, _ in LIFTOFF_VALUES)]
+               "liftoff_engine_speed_radps", *LIFTOFF_VALUES]
     table = runs[columns].sort_values(["diff", "initial_lateral_acceleration_mps2",
                                        "liftoff_gear"])
     digits = {"initial_lateral_acceleration_mps2": 2, "liftoff_gear": 0,
-              "liftoff_engine_speed_radps": 1, **{c: 4 for c, _, _ in LIFTOFF_VALUES}}
+              "liftoff_engine_speed_radps": 1, **dict.fromkeys(LIFTOFF_VALUES, 4)}
     paths += write_table_files(table, out, "liftoff", digits)
     return Section(paths, _html(
         "Lift-off in a turn (ISO 9816)",
