@@ -281,6 +281,22 @@ def test_report_sections_of_the_standard_tests(standard_tests):
     page = (out / "report.html").read_text()
     assert "Lift-off in a turn (ISO 9816)" in page and "Split-friction acceleration" in page
     assert "<img src='data:image/png;base64," in page and "alt='steady_circle'" in page
+    assert "Known gaps against the paper" not in page  # no paper run here
+    assert "What was swept" not in page  # every sweep has its test's section
+
+
+def test_a_manoeuvre_without_its_own_section_gets_the_sweep_section(standard_tests,
+                                                                    monkeypatch):
+    """A manoeuvre the report has no section for (a new one) is still reported: its sweep's
+    jobs and numbers, even when it varies only the differential."""
+    monkeypatch.delitem(standard.SECTIONS, "split_mu")
+    out = standard_tests / "report_unsectioned"
+    written = {p.name for p in write_report([standard_tests / "split_mu"], out)}
+    assert {"swept_0.png", "swept_0.csv"} <= written and "split_mu.png" not in written
+    table = pd.read_csv(out / "swept_0.csv")
+    stored = pq.read_table(standard_tests / "split_mu" / "summary.parquet").to_pandas()
+    assert list(table["max_steer_correction_rad"]) == list(stored["max_steer_correction_rad"])
+    assert "varying diff" in (out / "report.html").read_text()
 
 
 def test_liftoff_values_at_a_later_response_time_are_the_runs_own(standard_tests):

@@ -73,10 +73,11 @@ def _about_parts(study: Study) -> list[str]:
                  "paper). Each figure's caption says what it shows; a missing run is named on "
                  "the figure and listed at the end. docs/reading_data.md in the project gives "
                  "every channel's unit and sign.</p>")
-    parts.append("<h3>Known gaps against the paper</h3><ul>" + "".join(
-        f"<li>{esc(g)}</li>" for g in KNOWN_GAPS) + "</ul><p>docs/reproduction.md in the "
-        "project goes through every finding of the paper, with the numbers and the "
-        "evidence.</p>")
+    if set(runs.get("manoeuvre", ())) & set(PAPER_MANOEUVRES):
+        parts.append("<h3>Known gaps against the paper</h3><ul>" + "".join(
+            f"<li>{esc(g)}</li>" for g in KNOWN_GAPS) + "</ul><p>docs/reproduction.md in the "
+            "project goes through every finding of the paper, with the numbers and the "
+            "evidence.</p>")
     return parts
 
 
@@ -230,8 +231,10 @@ def write_report(dirs: list[Path], out: Path, svg: bool = False,
     study.figure_formats = ("png", "svg") if svg else ("png",)
     paper = bool(study.characteristics) or study.runs["manoeuvre"].isin(PAPER_MANOEUVRES).any()
     by_sweep = study.runs.groupby("sweep", sort=False) if "sweep" in study.runs else ()
+    # a sweep that varies what no section draws against, or of a manoeuvre without a section
+    sectioned = {*PAPER_MANOEUVRES, *standard.SECTIONS}
     others = {f"swept_{k}": (str(sweep), runs) for k, (sweep, runs) in enumerate(by_sweep)
-              if set(swept(runs)) - set(PRESENTED)}
+              if set(swept(runs)) - set(PRESENTED) or set(runs["manoeuvre"]) - sectioned}
     # a sweep's figure first: with many swept values it takes longer than the paper's nine
     written = draw_figures(study, out, tuple(
         Figure(swept_figure, (runs, name)) for name, (_, runs) in others.items())

@@ -256,11 +256,13 @@ def steady_circle_section(study: Study, out: Path) -> Section | None:
                           "lateral acceleration."}, out))
 
 
-SECTIONS: tuple[Callable[[Study, Path], Section | None], ...] = (
-    liftoff_section, split_mu_section, steady_circle_section)
+#: Each standard test's section, by its manoeuvre.
+SECTIONS: dict[str, Callable[[Study, Path], Section | None]] = {
+    "liftoff": liftoff_section, "split_mu": split_mu_section,
+    "steady_circle": steady_circle_section}
 
 
 def write_sections(study: Study, out: Path) -> list[Section]:
     """Every section whose manoeuvre the study holds."""
-    return [s for s in (section(study, out) for section in SECTIONS) if s is not None]
+    return [s for s in (section(study, out) for section in SECTIONS.values()) if s is not None]
 
