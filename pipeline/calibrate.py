@@ -34,6 +34,7 @@ from scipy.optimize import least_squares
 
 from pipeline import storage
 from pipeline.build import CONF_DIR, build_inputs, compose_config
+from pipeline.results import Status
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
 REFERENCE = REFERENCE_DIR / "paper_skidpan.csv"
@@ -172,7 +173,7 @@ def simulated_summary(base: DictConfig, values: dict[str, float]) -> dict[str, f
     for key, value in values.items():
         OmegaConf.update(cfg, key, float(value), merge=False)
     summary = build_inputs(cfg).simulate().summary
-    if summary.status != "ok":
+    if summary.status != Status.OK:
         raise ValueError(f"{cfg.manoeuvre.kind} ({cfg.diff.kind}) failed at {values}: "
                          f"{summary.error}; narrow the --param bounds")
     return asdict(summary)

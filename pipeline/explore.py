@@ -19,7 +19,7 @@ import pandas as pd
 
 from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline.report.kit import DIFF_COLOURS, diffs_in_order, fmt
-from pipeline.results import KINDS, Study, swept
+from pipeline.results import KINDS, Status, Study, swept
 
 #: The project's folder: a sweep path relative to it is found wherever Python was started.
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
@@ -42,7 +42,7 @@ def sweep_dir(path: str | Path, root: Path = PROJECT_ROOT) -> Path:
 
 def headlines(runs: pd.DataFrame) -> list[str]:
     """The headline numbers that apply to the runs (some run has a value)."""
-    ok = runs[runs["status"] == "ok"]
+    ok = runs[runs["status"] == Status.OK]
     return [n for n in HEADLINES if n in ok and ok[n].notna().any()]
 
 
@@ -65,7 +65,7 @@ def plot_headlines(runs: pd.DataFrame, plt: Any = None) -> Any:
     differential, one bar per differential. None if no run finished."""
     if plt is None:
         import matplotlib.pyplot as plt
-    ok = runs[runs["status"] == "ok"]
+    ok = runs[runs["status"] == Status.OK]
     metrics = headlines(runs)
     if ok.empty or not metrics:
         return None
@@ -129,7 +129,7 @@ def channels_figure(study: Study, jobs: list[int], channels: tuple[str, ...],
 
 def run_of(study: Study, job: int) -> pd.Series:
     """The job row of job number ``job`` that finished (KeyError naming the jobs that did)."""
-    ok = study.runs[study.runs["status"] == "ok"]
+    ok = study.runs[study.runs["status"] == Status.OK]
     rows = ok[ok["job"] == job]
     if rows.empty:
         raise KeyError(f"job {job}: no finished run of that number; finished jobs: "

@@ -16,7 +16,6 @@ import socket
 import subprocess
 import sys
 import time
-from dataclasses import fields
 from datetime import UTC, datetime
 from functools import lru_cache
 from importlib import metadata
@@ -33,11 +32,11 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from lsd_core import ParameterError, TirFileError
-from lsd_core.simulate import Summary
 from pipeline import aggregate, cli, storage
 from pipeline.build import PHYSICS_GROUPS, build_inputs
 from pipeline.identity import code_digest, physics_config, run_id
 from pipeline.launcher import task_plain
+from pipeline.results import RESULT_COLUMNS, ROW_COLUMNS, TEXT_COLUMNS, Status
 from pipeline.storage import SUMMARY
 from pipeline.sweeper import parse_override
 
@@ -48,11 +47,6 @@ ROOT = Path(__file__).resolve().parent.parent
 #: config Hydra or OmegaConf refuses): one line. Anything else is a bug and keeps its trace.
 INPUT_ERRORS = (ParameterError, TirFileError, storage.StoreError, HydraException,
                 OmegaConfBaseException)
-#: The numbers of a run's summary in a job row (the result schema of lsd_core.simulate).
-RESULT_COLUMNS = tuple(f.name for f in fields(Summary) if f.name not in ("status", "error"))
-#: Its text columns ("" in the row of a job that did not run), the others are numbers (NaN).
-TEXT_COLUMNS = tuple(f.name for f in fields(Summary) if f.type in ("str", str)
-                     and f.name in RESULT_COLUMNS)
 
 
 @lru_cache(maxsize=1)
@@ -103,12 +97,12 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
     sweep_dir = Path(to_absolute_path(hydra_cfg.sweep.dir)) if multirun else out_dir
     overrides = swept_overrides(cfg, hydra_cfg.overrides.task)
     row: dict[str, Any] = {
-        "job": hydra_cfg.job.num if multirun else 0, "run_id": "", "status": "failed",
+        "job": hydra_cfg.job.num if multirun else 0, "run_id": "", "status": Status.FAILED.value,
         "error": "", "diff": cfg.diff.get("kind"), "manoeuvre": cfg.manoeuvre.get("kind"),
         "speed_mps": _target_speed(cfg),
         **{name: "" if name in TEXT_COLUMNS else math.nan for name in RESULT_COLUMNS},
         "timeseries": "", "cache_hit": False,
-        **{k: v for k, v in overrides.items() if k not in ("diff", "manoeuvre")},
+        **{k: v for k, v in overrides.items() if k not in ROW_COLUMNS},
     }
     try:
         row.update(_simulate_or_reuse(cfg, out_dir))
@@ -131,7 +125,7 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
                           time.perf_counter() - started)
     # a single run says where its files are (a sweep's are its numbered folders)
     log.info(line if multirun else f"{line}; files in {out_dir}")
-    if not multirun and row["status"] != "ok":
+    if not multirun and row["status"] != Status.OK:
         print(f"run failed: {row['error']}", file=sys.stderr)
         sys.exit(1)
     return row
@@ -187,7 +181,7 @@ def _progress_line(row: dict[str, Any], overrides: dict[str, Any], sweep_dir: Pa
             if (sweep_dir / JOBS_TOTAL).is_file() else ""
         jobs = f" (jobs 0-{int(total) - 1})" if total.isdigit() else " (jobs 0-?)"
     swept = " ".join(f"{k}={v}" for k, v in overrides.items())
-    if row["status"] == "ok":
+    if row["status"] == Status.OK:
         if not math.isnan(row["manoeuvre_time_s"]):
             outcome = f"time {row['manoeuvre_time_s']:.3f} s"
         elif not math.isnan(row["lateral_acceleration_limit_mps2"]):
@@ -217,7 +211,7 @@ def count_jobs(config: DictConfig) -> int:
 def failed_jobs(rows: list[dict[str, Any]]) -> list[str]:
     """One line per job of a sweep summary that did not end ``ok``."""
     return [f"job {r['job']} (run_id={r['run_id'] or '-'}): {r['error']}"
-            for r in rows if r["status"] != "ok"]
+            for r in rows if r["status"] != Status.OK]
 
 
 class SweepSummary(Callback):

@@ -44,6 +44,7 @@ from pipeline.build import manoeuvre_from_config, plain
 from pipeline.identity import physics_config
 from pipeline.jobs import INPUT_ERRORS, stored_run
 from pipeline.launcher import task_plain
+from pipeline.results import Status
 from pipeline.sweeper import parse_override
 
 log = logging.getLogger("lsd_study")
@@ -96,8 +97,8 @@ def evaluate(cfg: DictConfig) -> dict[str, Any]:
     objectives = {}
     for metric, spec in cfg.optimise.objectives.items():
         row = rows[spec.manoeuvre]
-        objectives[str(metric)] = float(row[metric]) if row["status"] == "ok" else math.nan
-    errors = {n: r["error"] for n, r in rows.items() if r["status"] != "ok"}
+        objectives[str(metric)] = float(row[metric]) if row["status"] == Status.OK else math.nan
+    errors = {n: r["error"] for n, r in rows.items() if r["status"] != Status.OK}
     return {"objectives": objectives, "run_ids": run_ids, "errors": errors}
 
 

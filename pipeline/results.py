@@ -1,23 +1,61 @@
-"""The read side: a study's stored results as the report, the notebook and the catalogue
-read them, every time series checked against its sha256 before use.
+"""The read side: the job row's spec and a study's stored results as the report, the
+notebook and the catalogue read them, every time series checked against its sha256 before use.
 
-Imports only :mod:`pipeline.storage` (and numpy, pandas): every reader builds on it.
+A job row (:data:`ROW_COLUMNS`, written by :mod:`pipeline.jobs`) is the run's kind, its
+:class:`lsd_core.simulate.Summary` numbers and where its files are, then one column per
+override the job was given (``diff.preload_n``): the columns beyond the spec are what was set,
+and those taking more than one value are what was swept (:func:`swept`).
+
+Imports only :mod:`pipeline.storage` and :mod:`lsd_core.simulate` (and numpy, pandas): every
+reader builds on it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, fields
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from lsd_core.simulate import Summary
 from pipeline import storage
+
+
+class Status(StrEnum):
+    """A job row's outcome (a ``str``: it compares equal to the stored text)."""
+
+    OK = "ok"  # the run finished
+    FAILED = "failed"  # bad input or a failed simulation: ``error`` says why
+    CORRUPT = "corrupt"  # read side only: an ok run whose time series fails its checksum
+
 
 #: Job-row columns that name a run's kind rather than a swept value.
 KINDS = ("diff", "manoeuvre")
+#: The numbers and texts of a run's summary in a job row (all of :class:`Summary` but the
+#: status and error, which the row has in its own place).
+RESULT_COLUMNS = tuple(f.name for f in fields(Summary) if f.name not in ("status", "error"))
+#: Its text columns ("" in the row of a job that did not run); the others are numbers (NaN).
+TEXT_COLUMNS = tuple(f.name for f in fields(Summary) if f.type is str
+                     and f.name in RESULT_COLUMNS)
+#: A job row's columns, in order, before its overrides: the job's number, run id, status and
+#: error, its kind and target speed, the summary, its time series (relative to the summary's
+#: folder, :func:`timeseries_file`) and whether the run was reused from the store.
+ROW_COLUMNS = ("job", "run_id", "status", "error", *KINDS, "speed_mps", *RESULT_COLUMNS,
+               "timeseries", "cache_hit")
+#: What :func:`load_study` adds to each row: the verified time series and the sweep's folder.
+READ_COLUMNS = ("timeseries_path", "timeseries_sha256", "sweep")
+
+
+def overrides(columns: Iterable[str]) -> list[str]:
+    """The override columns among a job table's ``columns``: every column beyond the row's
+    spec and what the read side adds (in a study written by an older version, a summary
+    number it no longer has is one too; it takes one value, NaN, so it is never swept)."""
+    known = {*ROW_COLUMNS, *READ_COLUMNS}
+    return [c for c in columns if c not in known]
 
 
 def timeseries_file(summary: str | Path, row: Mapping[str, Any]) -> Path | None:
@@ -30,10 +68,9 @@ def timeseries_file(summary: str | Path, row: Mapping[str, Any]) -> Path | None:
 
 def swept(runs: pd.DataFrame) -> list[str]:
     """The parameters the runs vary: ``diff`` and ``manoeuvre`` if they take more than one
-    value, then each swept override (a dotted column such as ``diff.preload_n``) that does."""
+    value, then each override column (:func:`overrides`) that does."""
     names = [k for k in KINDS if k in runs and runs[k].nunique() > 1]
-    return names + [c for c in runs.columns
-                    if "." in c and c not in names and runs[c].nunique(dropna=True) > 1]
+    return names + [c for c in overrides(runs.columns) if runs[c].nunique(dropna=True) > 1]
 
 
 @dataclass
@@ -55,7 +92,7 @@ class Study:
         rows = self.runs[(self.runs["manoeuvre"] == manoeuvre) & (self.runs["diff"] == diff)]
         if speed is not None:
             rows = rows[np.isclose(rows["speed_mps"], speed)]
-        ok = rows[rows["status"] == "ok"]
+        ok = rows[rows["status"] == Status.OK]
         if ok.empty:
             return None
         if len(ok) > 1:
@@ -113,11 +150,11 @@ def load_study(dirs: list[Path]) -> Study:
             paths.append(str(series) if sha else "")
             checksums.append(sha)
         frame["timeseries_path"], frame["timeseries_sha256"] = paths, checksums
-        frame.loc[frame["timeseries_sha256"].isna() & (frame["status"] == "ok"),
-                  "status"] = "corrupt"
+        frame.loc[frame["timeseries_sha256"].isna() & (frame["status"] == Status.OK),
+                  "status"] = Status.CORRUPT.value
         frame["sweep"] = str(directory)
-        for _, row in frame[frame["status"] != "ok"].iterrows():
-            if row["status"] == "failed":
+        for _, row in frame[frame["status"] != Status.OK].iterrows():
+            if row["status"] == Status.FAILED:
                 gaps.append(f"failed run {row['run_id'] or '-'} ({row['diff']}, "
                             f"{row['manoeuvre']}, {row['speed_mps']} m/s): {row['error']}")
         frames.append(frame)

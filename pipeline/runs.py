@@ -34,10 +34,13 @@ import pandas as pd
 from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline import storage
 from pipeline.explore import sweep_dir
+from pipeline.results import overrides
 
-#: The columns ``list`` shows of a job row, where the sweeps have them (the swept
-#: overrides, dotted names, come after the run's kind).
+#: The columns ``list`` shows of a job row, where the sweeps have them (the overrides come
+#: after the run's kind).
 LIST_COLUMNS = ("sweep", "job", "run_id", "status", "diff", "manoeuvre", "speed_mps")
+#: What the ``jobs`` view adds to a job row.
+VIEW_COLUMNS = ("sweep", "timeseries_file")
 
 
 class CatalogueError(Exception):
@@ -102,7 +105,8 @@ def query(con: duckdb.DuckDBPyConnection, sql: str) -> pd.DataFrame:
 def listing(con: duckdb.DuckDBPyConnection) -> pd.DataFrame:
     """Every job row: where it is, its run, what was swept, the headline numbers it has."""
     frame = query(con, "SELECT * FROM jobs ORDER BY sweep, job")
-    swept = [c for c in frame.columns if "." in c and frame[c].notna().any()]
+    swept = [c for c in overrides(frame.columns)
+             if c not in VIEW_COLUMNS and frame[c].notna().any()]
     numbers = [n for n in SUMMARY_NUMBERS if n in frame and frame[n].notna().any()
                and n != "end_time_s"]
     columns = [c for c in LIST_COLUMNS if c in frame] + swept + numbers

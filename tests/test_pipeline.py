@@ -20,6 +20,7 @@ from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline import storage
 from pipeline.build import compose_config
 from pipeline.identity import physics_config, run_id
+from pipeline.results import ROW_COLUMNS, overrides, swept
 
 GRIP = ["tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45"]
 
@@ -47,6 +48,11 @@ def test_two_by_two_sweep_rows_columns_dtypes(sweep):
                        ("run_id", "string"), ("cache_hit", "bool"), ("job", "int64")):
         assert str(table.schema.field(name).type) == kind, name
     assert all(12.0 < r["manoeuvre_time_s"] < 14.0 for r in rows if r["speed_mps"] == 15.0)
+    # the row's spec, then the job's overrides: what was swept is read off the spec
+    assert table.column_names[:len(ROW_COLUMNS)] == list(ROW_COLUMNS)
+    assert overrides(table.column_names) == ["manoeuvre.speed_mps", "tyre.scaling.LMUX",
+                                             "tyre.scaling.LMUY"]
+    assert swept(table.to_pandas()) == ["diff", "manoeuvre.speed_mps"]
     assert len({r["run_id"] for r in rows}) == 4
     for r in rows:
         ts = pq.read_table(sweep_dir / r["timeseries"])
@@ -86,6 +92,17 @@ def test_every_summary_row_opens_its_time_series_from_anywhere(sweep, tmp_path, 
     assert sorted(opened[:4]) == sorted(opened[4:])
     job_row = pd.read_parquet(sweep_dir / "2" / "summary.parquet").iloc[0]
     assert job_row["timeseries"] == "timeseries.parquet"
+
+
+def test_a_group_swept_is_swept(tmp_path):
+    """A sweep over a config group's options (the tyre) is a swept parameter like a value
+    override, though its name has no dot."""
+    done = run(["-m", "tyre=slick,passenger", "manoeuvre.speed_mps=15",
+                f"hydra.sweep.dir={tmp_path / 'sweep'}"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    runs = pq.read_table(tmp_path / "sweep" / "summary.parquet").to_pandas()
+    assert list(runs["tyre"]) == ["slick", "passenger"]
+    assert swept(runs) == ["tyre"]
 
 
 def test_job_dirs_hold_results_and_provenance(sweep):

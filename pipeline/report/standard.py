@@ -33,7 +33,7 @@ from pipeline.report.kit import (
     table_cells,
     write_table_files,
 )
-from pipeline.results import Study
+from pipeline.results import Status, Study
 
 #: The liftoff level whose time histories the traces figure shows (m/s^2).
 TRACE_LEVEL_MPS2 = 12.0
@@ -41,7 +41,7 @@ TRACE_LEVEL_MPS2 = 12.0
 
 def _ok_runs(study: Study, manoeuvre: str) -> pd.DataFrame:
     runs = study.runs
-    return runs[(runs["manoeuvre"] == manoeuvre) & (runs["status"] == "ok")]
+    return runs[(runs["manoeuvre"] == manoeuvre) & (runs["status"] == Status.OK)]
 
 
 def _html(title: str, intro: str, table: pd.DataFrame, digits: dict[str, int],
