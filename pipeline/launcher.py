@@ -299,9 +299,9 @@ class StructureCache:
     """Job configs from one composition per structure (see the module docstring).
 
     A structure's composed config is reused in place: a job's value overrides are applied to
-    it (and to its task view) after the previous job's are undone (each key overridden in the
-    structure is restored to its composed value first, unless the job sets it anew), so no
-    job pays for a copy of the whole config.
+    it (and to its task view) after the earlier jobs' are undone (each key overridden in the
+    structure is restored to its composed value first), so no job pays for a copy of the
+    whole config.
     """
 
     def __init__(self, config_loader: Any, master: DictConfig,
@@ -339,19 +339,19 @@ class StructureCache:
         job, composed = entry.job, entry.composed
         parsed = [parse_override(line) for line in overrides]
         value_overrides = [o for o in parsed if o.input_line in values]
+        # every key an earlier job of the structure overrode back to its composed value, so
+        # a key met now for the first time is copied as composed (not as an earlier job
+        # left it: a dict whose item an earlier job set)
+        for cfg in (job.cfg, job.task):
+            if composed:
+                with read_write(cfg), open_dict(cfg):
+                    for key, value in composed.items():
+                        OmegaConf.update(cfg, key, value, merge=False)
         for override in value_overrides:
             if override.key_or_group not in composed:
                 composed[override.key_or_group] = copy.deepcopy(
                     OmegaConf.select(job.cfg, override.key_or_group, throw_on_missing=False))
-        # a key set now needs no restoring unless it holds a container (a value merges into it)
-        setting = {o.key_or_group for o in value_overrides}
-        restore = {k: v for k, v in composed.items()
-                   if k not in setting or isinstance(v, DictConfig | ListConfig)}
         for cfg in (job.cfg, job.task):
-            if restore:
-                with read_write(cfg), open_dict(cfg):
-                    for key, value in restore.items():
-                        OmegaConf.update(cfg, key, value, merge=False)
             apply_values(cfg, value_overrides)
         app = [o for o in parsed if not o.is_hydra_override()]
         dirname = entry.hydra_base["job"]["config"]["override_dirname"]

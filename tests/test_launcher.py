@@ -11,11 +11,16 @@ import sys
 import pyarrow.parquet as pq
 import pytest
 from helpers import ROOT, run
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.types import RunMode
 from omegaconf import OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS
-from pipeline.build import compose_config
+from pipeline import schema
+from pipeline.build import CONF_DIR, compose_config
 from pipeline.launcher import (
+    StructureCache,
     YamlBlocks,
     dump_documents,
     dump_yaml,
@@ -23,6 +28,7 @@ from pipeline.launcher import (
     patched,
     workers,
 )
+from pipeline.sweeper import group_checker
 
 SWEEP = ["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5"]
 
@@ -124,3 +130,39 @@ def test_bad_value_stops_the_sweep_before_any_job(tmp_path):
                 f"hydra.sweep.dir={tmp_path / 's'}"], tmp_path, check=False)
     assert done.returncode != 0 and not (tmp_path / "s" / "0").exists()
     assert "manoeuvre.speed_mps" in done.stderr
+
+
+#: Jobs in the order that stresses reuse: keys that appear and disappear between jobs of one
+#: structure (a value, a key inside a dict, a dict merged, a list), structures that share a
+#: key and come back after another, and optimiser-like trials whose space drops parameters.
+REUSE_SEQUENCE = (
+    ["diff=plate", "diff.preload_n=2000", "manoeuvre.speed_mps=15"],
+    ["diff=plate"],
+    ["diff=plate", "tyre.scaling.LMUY=1.3"],
+    ["diff=plate", "tyre.scaling={LMUX: 1.0, LMUY: 1.4}"],
+    ["diff=vcp", "diff.preload_n=100", "tyre.scaling.LMUY=1.2"],
+    ["diff=plate", "diff.preload_n=500"],
+    ["diff=plate", "diff.ramp_angle_drive_deg=35", "diff.ramp_angle_coast_deg=50",
+     "diff.preload_n=0"],
+    ["diff=plate", "diff.ramp_angle_drive_deg=40"],
+    ["manoeuvre=liftoff", "manoeuvre.response_times_s=[1.0,0.5]", "diff.kind=plate"],
+    ["manoeuvre=liftoff"],
+    ["manoeuvre=liftoff", "manoeuvre.response_times_s=[2.0]"],
+    ["diff=plate", "manoeuvre.speed_mps=27.5", "diff.preload_n=2000"],
+)
+
+
+def test_reused_configs_equal_hydras_composition_for_every_job(tmp_path):
+    """Every job of :data:`REUSE_SEQUENCE`, built by one structure cache in this order, has
+    the config Hydra composes for it from scratch (the whole task and hydra nodes, their
+    plain data and their .hydra/ text)."""
+    schema.register()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        loader = GlobalHydra.instance().config_loader()
+        master = loader.load_configuration(
+            "config", [f"hydra.sweep.dir={tmp_path}"], run_mode=RunMode.MULTIRUN)
+        cache = StructureCache(loader, master, group_checker(loader))
+        for num, overrides in enumerate(REUSE_SEQUENCE * 2):
+            cache.check(overrides, num)
+    assert len(cache.bases) == 3  # plate, vcp and the lift-off: compositions reused
