@@ -84,6 +84,8 @@ class Study:
     choices: list[str] = field(default_factory=list)
     figure_formats: tuple[str, ...] = ("png",)
     _series: dict[str, pd.DataFrame] = field(default_factory=dict)
+    #: each readable run's provenance, by its time series path (read once, by load_study)
+    _provenance: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def run(self, manoeuvre: str, diff: str, speed: float | None = None) -> pd.Series | None:
         """The first ok run of a kind (and corner speed), or None (recorded as a gap). Where
@@ -100,12 +102,16 @@ class Study:
         return ok.iloc[0]
 
     def series(self, row: pd.Series) -> pd.DataFrame:
-        """The time series of a run, read once and verified against its stored checksum."""
+        """The time series of a run, read once (its checksum was verified by
+        :func:`load_study`)."""
         key = row["timeseries_path"]
         if key not in self._series:
-            self._series[key] = storage.read_table(Path(key), row["timeseries_sha256"]) \
-                .to_pandas()
+            self._series[key] = storage.read_table(Path(key)).to_pandas()
         return self._series[key]
+
+    def provenance(self, row: pd.Series) -> dict[str, Any]:
+        """The provenance of a run with a time series (its config, code version, host)."""
+        return self._provenance[row["timeseries_path"]]
 
 
 def choice_text(ok: pd.DataFrame, manoeuvre: str, diff: str, speed: float | None) -> str:
@@ -124,7 +130,7 @@ def choice_text(ok: pd.DataFrame, manoeuvre: str, diff: str, speed: float | None
 
 def load_study(dirs: list[Path]) -> Study:
     """Read sweep directories and a characteristics directory; verify what is read."""
-    frames, gaps, chars = [], [], {}
+    frames, gaps, chars, provenance = [], [], {}, {}
     for directory in dirs:
         if (directory / storage.LOCKING).is_file():
             chars.update(_load_characteristics(directory, gaps))
@@ -142,8 +148,10 @@ def load_study(dirs: list[Path]) -> Study:
             series = timeseries_file(summary, row)
             sha = None
             if series is not None:
-                try:
-                    sha = storage.load_provenance(series.parent)["sha256"][storage.TIMESERIES]
+                try:  # every file of the run checked against its checksum, once
+                    prov = storage.load_provenance(series.parent)
+                    sha = prov["sha256"][storage.TIMESERIES]
+                    provenance[str(series)] = prov
                 except storage.StoreError as err:
                     gaps.append(f"corrupt run {row['run_id']} ({row['diff']}, "
                                 f"{row['manoeuvre']}): {err}")
@@ -160,7 +168,7 @@ def load_study(dirs: list[Path]) -> Study:
         frames.append(frame)
     runs = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
         columns=["manoeuvre", "diff", "speed_mps", "status"])
-    return Study(runs, chars, gaps)
+    return Study(runs, chars, gaps, _provenance=provenance)
 
 
 def _load_characteristics(directory: Path, gaps: list[str]) -> dict[str, pd.DataFrame]:

@@ -131,8 +131,9 @@ def test_two_sweeps_into_one_store_at_once(tmp_path):
 
 
 def test_soak_200_runs_with_impossible_inputs(tmp_path):
-    """200 jobs on two workers, a random 10 % of them impossible: beyond the car's grip on
-    the bend (a failed run) or beyond the speed range (rejected input)."""
+    """200 jobs on the project's launcher's two workers, a random 10 % of them impossible:
+    beyond the car's grip on the bend (a failed run) or beyond the speed range (rejected
+    input). (Hydra's joblib launcher runs the same jobs in tests/test_pipeline.py.)"""
     rng = random.Random(200)
     speeds = [round(15.0 + 0.5 * i, 1) for i in range(20)]
     for i, bad in zip(rng.sample(range(20), 2), (45.0, 150.0), strict=True):
@@ -141,8 +142,8 @@ def test_soak_200_runs_with_impossible_inputs(tmp_path):
     sweep = tmp_path / "sweep"
     done = run(["-m", "diff=plate,vcp", f"diff.preload_n={','.join(map(str, preloads))}",
                 f"manoeuvre.speed_mps={','.join(map(str, speeds))}",
-                "hydra/launcher=joblib_local", "hydra.launcher.n_jobs=2",
-                f"hydra.sweep.dir={sweep}"], tmp_path, check=False, timeout=1800)
+                "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={sweep}"], tmp_path, check=False,
+               timeout=1800)
     assert done.returncode == 1
     rows = summary(sweep)
     assert [r["job"] for r in rows] == list(range(200))

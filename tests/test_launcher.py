@@ -68,20 +68,29 @@ def test_worker_count_is_joblibs():
     assert workers(-1, 1000) == cores and workers(-2, 1000) == max(1, cores - 1)
 
 
+@pytest.fixture(scope="module")
+def ours_sweep(tmp_path_factory):
+    """:data:`SWEEP` through the project's launcher, on two workers."""
+    tmp = tmp_path_factory.mktemp("launchers")
+    run([*SWEEP, "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp / 'ours'}",
+         f"store_dir={tmp / 'store-ours'}"], tmp)
+    return tmp
+
+
 @pytest.mark.parametrize("launcher", [["hydra/launcher=basic"],
                                       ["hydra/launcher=joblib_local"],
                                       ["hydra/launcher=local_chunked",
                                        "hydra.launcher.jobs_per_task=3"]])
-def test_same_numbers_and_files_as_hydras_launchers(tmp_path, launcher):
+def test_same_numbers_and_files_as_hydras_launchers(ours_sweep, tmp_path, launcher):
     """The same sweep through the project's launcher and through Hydra's (and through the
     chunked submitit launcher, on submitit's local executor: 4 jobs as 2 array tasks):
     equal summaries (run ids, numbers, job order), and the same .hydra/ files but for the
     sweep folder."""
-    run([*SWEEP, "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path / 'ours'}",
-         f"store_dir={tmp_path / 'store-ours'}"], tmp_path)
     run([*SWEEP, *launcher, f"hydra.sweep.dir={tmp_path / 'theirs'}",
          f"store_dir={tmp_path / 'store-theirs'}"], tmp_path)
-    ours, theirs = (pq.read_table(tmp_path / n / "summary.parquet").to_pylist()
+    sweeps = {"ours": ours_sweep / "ours", "theirs": tmp_path / "theirs"}
+    stores = {"ours": ours_sweep / "store-ours", "theirs": tmp_path / "store-theirs"}
+    ours, theirs = (pq.read_table(sweeps[n] / "summary.parquet").to_pylist()
                     for n in ("ours", "theirs"))
     if "hydra/launcher=local_chunked" in launcher:  # one submitit job per chunk of 3
         assert len(list((tmp_path / "theirs" / ".submitit").glob("[0-9]*"))) == 2
@@ -92,11 +101,11 @@ def test_same_numbers_and_files_as_hydras_launchers(tmp_path, launcher):
             assert a[name] == b[name] or (a[name] != a[name] and b[name] != b[name]), name
     for job in ("0", "3"):
         for name in ("config.yaml", "overrides.yaml"):
-            texts = [(tmp_path / n / job / ".hydra" / name).read_text()
-                     .replace(f"store-{n}", "STORE") for n in ("ours", "theirs")]
+            texts = [(sweeps[n] / job / ".hydra" / name).read_text()
+                     .replace(str(stores[n]), "STORE") for n in ("ours", "theirs")]
             assert texts[0] == texts[1], name
-        hydra_yaml = [(tmp_path / n / job / ".hydra" / "hydra.yaml").read_text()
-                      .replace(str(tmp_path / n), "SWEEP").replace(f"store-{n}", "STORE")
+        hydra_yaml = [(sweeps[n] / job / ".hydra" / "hydra.yaml").read_text()
+                      .replace(str(sweeps[n]), "SWEEP").replace(str(stores[n]), "STORE")
                       for n in ("ours", "theirs")]
         ours_cfg, theirs_cfg = (OmegaConf.create(text) for text in hydra_yaml)
         for cfg in (ours_cfg, theirs_cfg):  # what differs by launcher: its own settings

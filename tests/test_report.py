@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import warnings
+from collections import Counter
 from pathlib import Path
 
 import nbformat
@@ -62,6 +63,22 @@ def test_report_writes_everything_and_is_byte_identical(study):
     for a, b in zip(first, second, strict=True):
         assert a.stat().st_size > 0
         assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_each_stored_file_is_read_and_hashed_once(study, tmp_path, monkeypatch):
+    """A report reads each run's provenance once and hashes each of its files once (the
+    liftoff section's second response time reads its configs from the study)."""
+    hashed, provenances = Counter(), Counter()
+    sha256_file, read_provenance = storage.sha256_file, storage.read_provenance
+    monkeypatch.setattr(storage, "sha256_file",
+                        lambda path: hashed.update([str(path)]) or sha256_file(path))
+    monkeypatch.setattr(storage, "read_provenance",
+                        lambda run: provenances.update([str(run)]) or read_provenance(run))
+    write_report(dirs(study), tmp_path / "report", figure_workers=1)
+    series = [p for p in hashed if p.endswith(storage.TIMESERIES)]
+    assert len(series) == 6 and set(hashed.values()) == {1}
+    assert len(provenances) == 7 and set(provenances.values()) == {1}  # 6 runs + the
+    # characteristics
 
 
 def test_tables_hold_the_stored_numbers_exactly(study):

@@ -83,10 +83,8 @@ def _about_parts(study: Study) -> list[str]:
 
 def _setup_parts(study: Study) -> list[str]:
     """The vehicle and tyre of the stored runs (their provenance), or that they vary."""
-    configs = []
-    for path in study.runs.get("timeseries_path", pd.Series(dtype=str)):
-        if path:
-            configs.append(storage.read_provenance(Path(path).parent)["config"])
+    configs = [study.provenance(row)["config"] for _, row in study.runs.iterrows()
+               if row.get("timeseries_path")]
     if not configs:
         return []
     parts = []
@@ -131,7 +129,7 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
     for _, r in study.runs.iterrows():
         commit, started = "-", "-"
         if r.get("timeseries_path"):
-            prov = storage.read_provenance(Path(r["timeseries_path"]).parent)
+            prov = study.provenance(r)
             commit = prov.get("git_commit", "-")[:12] + (" (dirty)" if prov.get("git_dirty")
                                                           else "")
             started = prov.get("started_utc", "-")

@@ -18,7 +18,6 @@ import pandas as pd
 from lsd_core.manoeuvres.liftoff import PowerOffReaction, power_off_reaction
 from lsd_core.manoeuvres.steady_circle import SteadyStateGradients
 from lsd_core.units import GRAVITY_MPS2, RPM_PER_RADPS
-from pipeline import storage
 from pipeline.report.kit import (
     DIFF_COLOURS,
     Section,
@@ -80,7 +79,7 @@ def reaction_at(study: Study, runs: pd.DataFrame, response_s: float) -> pd.DataF
     series and manoeuvre config (the summary holds only the first response time)."""
     values = []
     for _, row in runs.iterrows():
-        config = storage.read_provenance(Path(row["timeseries_path"]).parent)["config"]
+        config = study.provenance(row)["config"]
         man = config["manoeuvre"]
         reaction = power_off_reaction(
             {k: v.to_numpy() for k, v in study.series(row).items()}, man["hold_time_s"],
@@ -93,7 +92,7 @@ def _response_times(study: Study, runs: pd.DataFrame) -> list[float]:
     """Every response time the runs' configs ask for, the first (the summary's) first."""
     times: dict[float, None] = {}
     for _, row in runs.iterrows():
-        config = storage.read_provenance(Path(row["timeseries_path"]).parent)["config"]
+        config = study.provenance(row)["config"]
         times.update(dict.fromkeys(config["manoeuvre"]["response_times_s"]))
     return list(times)
 
