@@ -25,7 +25,6 @@ task function without pickling.
 from __future__ import annotations
 
 import copy
-import gc
 import io
 import json
 import logging
@@ -676,11 +675,6 @@ class StudyLauncherBase(Launcher):
                       jobs=job_overrides, first=initial_job_idx, master=master)
         n_jobs = len(job_overrides)
         _share_with_workers()
-        # What exists now (Hydra, the composed configs) lives for the whole sweep: keep it out
-        # of the collector's scans (a full scan of it cost a job ~10 ms) and, in forked
-        # workers, out of the copy-on-write pages a scan would touch.
-        gc.collect()
-        gc.freeze()
         try:
             if n_workers == 1:
                 _stop_on_difference(map(_check_job, checks))
@@ -698,7 +692,6 @@ class StudyLauncherBase(Launcher):
             return [results[i] for i in range(n_jobs)]
         finally:
             _SWEEP.clear()
-            gc.unfreeze()
 
 
 def _share_with_workers() -> None:

@@ -4,6 +4,8 @@ modules, and no import of its own modules inside a function (the way to dodge a 
 from __future__ import annotations
 
 import ast
+import re
+import subprocess
 from pathlib import Path
 
 from helpers import ROOT
@@ -77,3 +79,29 @@ def test_the_check_sees_each_kind_of_finding(tmp_path):
     assert private == ["pkg.b: pkg.a._hidden"]
     assert local == ["pkg.b: pkg.a (line 4)"]
     assert ["pkg.a", "pkg.b", "pkg.a"] in cycles
+
+
+#: How a file would speak of the team's work rather than of the project.
+WORK_WORDS = re.compile(r"\b(?:session|issue)s?\b", re.IGNORECASE)
+
+
+def work_mentions(paths: list[Path]) -> list[str]:
+    """``path:line`` of each text line in ``paths`` that speaks of sessions or issues."""
+    found = []
+    for path in paths:
+        try:
+            lines = path.read_text(encoding="utf-8").splitlines()
+        except (UnicodeDecodeError, IsADirectoryError):
+            continue  # a binary file (a figure)
+        found += [f"{path.name}:{n}" for n, line in enumerate(lines, 1) if WORK_WORDS.search(line)]
+    return found
+
+
+def test_the_project_speaks_of_itself_alone(tmp_path):
+    """No tracked file speaks of sessions or issues (a process pid's ``start_new_session`` is
+    a library name, not a word)."""
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                             check=True).stdout.split()
+    assert work_mentions([ROOT / p for p in tracked if p != "tests/test_structure.py"]) == []
+    (tmp_path / "a.md").write_text("fixed in session 5\nsee issue 27\nstart_new_session=True\n")
+    assert work_mentions([tmp_path / "a.md"]) == ["a.md:1", "a.md:2"]

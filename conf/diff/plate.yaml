@@ -1,5 +1,5 @@
-# Plate (Salisbury) LSD, paper Eqs. 1-3. Placeholder motorsport values, each reasoned; the
-# reproduction issue sources and calibrates them.
+# Plate (Salisbury) LSD, paper Eqs. 1-3. Motorsport values, each with its reasoning
+# (docs/reproduction.md: how the study's values were chosen).
 kind: plate
 ramp_angle_drive_deg: 45.0    # common drive ramp of racing plate diffs (30-60 deg offered)
 ramp_angle_coast_deg: 60.0    # steeper coast ramp: less locking off throttle, typical choice
