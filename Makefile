@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 	notebook clean
 
 # The project, editable, with the test tools and Hydra's parallel launchers (its own Hydra
-# plugins come with it: pipeline/plugins).
+# plugins come with it: pipeline/launch/plugins).
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip

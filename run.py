@@ -11,7 +11,8 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from pipeline import cli, jobs, plugins, schema
+from pipeline.job import schema
+from pipeline.launch import cli, jobs, plugins
 
 schema.register()
 cli.register()  # the help template's listing of conf/

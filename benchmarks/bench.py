@@ -4,7 +4,7 @@
 2. whole process: ``python run.py`` for that run, cold, split into import, composition,
    simulation and storage;
 3. sweeps: the paper study (``make run``: characteristics, table1 and skidpan at once, then
-   the report) from a cold store with the project's launcher (pipeline/launcher.py) and
+   the report) from a cold store with the project's launcher (pipeline/launch/launcher.py) and
    Hydra's basic one, a 40-run sweep with the project's
    launcher at n_jobs 1 and 2 and with joblib at 2, and a 100-run sweep;
 4. scale: a 1,000-run design-of-experiments sweep (plate drive ramp angle x preload x speed)
@@ -67,7 +67,7 @@ def timed(cmd: list[str], **kwargs) -> tuple[float, subprocess.CompletedProcess]
 
 
 def single_run() -> dict:
-    from pipeline.build import compose_inputs
+    from pipeline.job.build import compose_inputs
 
     inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
     start = time.perf_counter()
@@ -90,9 +90,9 @@ SPLIT = r"""
 import time, json, sys
 t0 = time.perf_counter()
 from pathlib import Path
-from pipeline import schema, storage
-from pipeline.build import build_inputs, compose_config
-from pipeline.identity import physics_config, run_id
+from pipeline.job import schema, storage
+from pipeline.job.build import build_inputs, compose_config
+from pipeline.job.identity import physics_config, run_id
 t1 = time.perf_counter()
 cfg = compose_config("diff=vcp", "manoeuvre.speed_mps=27.5")
 t2 = time.perf_counter()
@@ -195,7 +195,7 @@ def scale(tmp: Path) -> dict:
     store = tmp / "doe-store"
     stored = sum(p.stat().st_size for p in store.rglob("*") if p.is_file())
     runs = len([p for p in store.iterdir() if not p.name.startswith(".")])
-    agg_wall, _ = timed([PY, "-m", "pipeline.aggregate", str(tmp / "doe")])
+    agg_wall, _ = timed([PY, "-m", "pipeline.job.aggregate", str(tmp / "doe")])
     rep_wall, _ = timed([PY, "-m", "pipeline.report", str(tmp / "doe"), "--out",
                          str(tmp / "doe-report")])
     report_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
@@ -223,7 +223,7 @@ def optimisation(tmp: Path) -> dict:
 
 
 def accuracy() -> list[dict]:
-    from pipeline.build import compose_inputs
+    from pipeline.job.build import compose_inputs
 
     rows = []
     for dt in (0.005, 0.004, 0.0025, 0.002, 0.00125, 0.001, 0.0005, 0.00025):

@@ -13,10 +13,10 @@ defaults:
   - driver: preview
   - solver: rk4
   - hydra: lsd_study
-  - override hydra/sweeper: covering   # validates a covering subset (pipeline/sweeper.py)
-  - override hydra/launcher: study     # one composition per structure (pipeline/launcher.py)
-  - override hydra/help: lsd_study     # python run.py --help (pipeline/cli.py)
-  - override hydra/callbacks: sweep_summary  # summary.parquet at a sweep end (pipeline/jobs.py)
+  - override hydra/sweeper: covering   # validates a covering subset (pipeline/launch/sweeper.py)
+  - override hydra/launcher: study     # one composition per structure (pipeline/launch/launcher.py)
+  - override hydra/help: lsd_study     # python run.py --help (pipeline/launch/cli.py)
+  - override hydra/callbacks: sweep_summary  # summary.parquet at a sweep end (pipeline/launch/jobs.py)
   - _self_
 
 # Result store shared by all runs (content-addressed by run id); point it at shared storage

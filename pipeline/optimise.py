@@ -2,7 +2,7 @@
 
 A trial is one Hydra job: it evaluates one setup (the composed config, with the sampled values
 of ``hydra.sweeper.params``) on the manoeuvres of ``optimise.manoeuvres``, each stored as an
-ordinary run (:func:`pipeline.jobs.stored_run`: the run id ``run.py`` gives the same physics,
+ordinary run (:func:`pipeline.job.run.stored_run`: the run id ``run.py`` gives the same physics,
 cache hits reused), and returns the objectives of ``optimise.objectives`` (a summary number of
 one of those runs each). The sweeper (:class:`OptunaStudySweeperBase`, plugin
 ``hydra/sweeper=optuna_study``) asks Optuna for ``hydra.sweeper.n_jobs`` trials at a time,
@@ -39,13 +39,14 @@ from hydra.utils import to_absolute_path
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS, summary_numbers
-from pipeline import cli, plugins, schema, storage
-from pipeline.build import manoeuvre_from_config, plain
-from pipeline.identity import physics_config
-from pipeline.jobs import INPUT_ERRORS, stored_run
-from pipeline.launcher import task_plain
+from pipeline.job import schema, storage
+from pipeline.job.build import manoeuvre_from_config, plain
+from pipeline.job.identity import physics_config
+from pipeline.job.run import INPUT_ERRORS, stored_run
+from pipeline.launch import cli, plugins
+from pipeline.launch.launcher import task_plain
+from pipeline.launch.sweeper import parse_override
 from pipeline.results import Status
-from pipeline.sweeper import parse_override
 
 log = logging.getLogger("lsd_study")
 
@@ -192,7 +193,7 @@ def sampler(spec: DictConfig, resumed_after: int = 0) -> Any:
 
 
 class OptunaStudySweeperBase(Sweeper):
-    """The ask-and-tell sweeper (its Hydra plugin class is in ``pipeline/plugins``)."""
+    """The ask-and-tell sweeper (its Hydra plugin class is in ``pipeline/launch/plugins``)."""
 
     def __init__(self, n_trials: int, n_jobs: int, study_name: str, storage: str | None,
                  sampler: DictConfig, params: DictConfig | None = None) -> None:

@@ -1,12 +1,12 @@
 """The read side: the job row's spec and a study's stored results as the report, the
 notebook and the catalogue read them, every time series checked against its sha256 before use.
 
-A job row (:data:`ROW_COLUMNS`, written by :mod:`pipeline.jobs`) is the run's kind, its
+A job row (:data:`ROW_COLUMNS`, written by :mod:`pipeline.launch.jobs`) is the run's kind, its
 :class:`lsd_core.simulate.Summary` numbers and where its files are, then one column per
 override the job was given (``diff.preload_n``): the columns beyond the spec are what was set,
 and those taking more than one value are what was swept (:func:`swept`).
 
-Imports only :mod:`pipeline.storage` and :mod:`lsd_core.simulate` (and numpy, pandas): every
+Imports only :mod:`pipeline.job.storage` and :mod:`lsd_core.simulate` (and numpy, pandas): every
 reader builds on it.
 """
 
@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from lsd_core.simulate import Summary
-from pipeline import storage
+from pipeline.job import storage
 
 
 class Status(StrEnum):

@@ -32,8 +32,8 @@ import duckdb
 import pandas as pd
 
 from lsd_core.simulate import SUMMARY_NUMBERS
-from pipeline import storage
 from pipeline.explore import sweep_dir
+from pipeline.job import storage
 from pipeline.results import overrides
 
 #: The columns ``list`` shows of a job row, where the sweeps have them (the overrides come

@@ -181,8 +181,8 @@ MUTATIONS = [
              "vx_abs = max(abs(vcx_mps), vx_low_mps)", "vx_abs = abs(vcx_mps) + vx_low_mps"),
     # vehicle
     Mutation("roll without gravity term", "lateral-roll equations", VE,
-             "roll_moment = (ms * GRAVITY_MPS2 * hs - roll_stiffness) * phi",
-             "roll_moment = (0.0 * GRAVITY_MPS2 * hs - roll_stiffness) * phi"),
+             "roll_moment = ms * GRAVITY_MPS2 * hs * phi - suspension_roll_moment_nm",
+             "roll_moment = 0.0 * GRAVITY_MPS2 * hs * phi - suspension_roll_moment_nm"),
     Mutation("yaw inertia", "yaw equation", VE,
              "dstate[R] = sum_mz / c.yaw_inertia_kgm2", "dstate[R] = sum_mz / (1.2 * "
              "c.yaw_inertia_kgm2)"),
@@ -270,19 +270,19 @@ MUTATIONS = [
              "finish_time = t_prev + dt * (total_length - s_prev) / (s - s_prev)",
              "finish_time = t_prev + dt"),
     # store
-    Mutation("cache check skips the checksum", "store: cache hit", "pipeline/jobs.py",
+    Mutation("cache check skips the checksum", "store: cache hit", "pipeline/job/run.py",
              "storage.verified_provenance(run_dir) is not None",
              "(run_dir / storage.PROVENANCE).is_file()", tuple(STORE)),
-    Mutation("corrupt run not moved aside", "store: recovery", "pipeline/storage.py",
+    Mutation("corrupt run not moved aside", "store: recovery", "pipeline/job/storage.py",
              "        os.rename(run_dir, aside / run_id)", "        shutil.rmtree(aside)",
              tuple(STORE)),
-    Mutation("run id ignores the solver", "store: run identity", "pipeline/identity.py",
+    Mutation("run id ignores the solver", "store: run identity", "pipeline/job/identity.py",
              "build.plain(source[group]) for group in build.PHYSICS_GROUPS}",
              "build.plain(source[group]) for group in build.PHYSICS_GROUPS[:-1]}", tuple(STORE)),
     Mutation("launcher's plain data shared with the job's physics", "store: run identity",
-             "pipeline/identity.py", "else copy.deepcopy(given)", "else given", tuple(STORE)),
+             "pipeline/job/identity.py", "else copy.deepcopy(given)", "else given", tuple(STORE)),
     Mutation("interpolation in the launcher's plain data not resolved", "store: run identity",
-             "pipeline/identity.py", 'return isinstance(node, str) and "${" in node',
+             "pipeline/job/identity.py", 'return isinstance(node, str) and "${" in node',
              "return False", tuple(STORE)),
 ]
 

@@ -7,7 +7,7 @@ import shutil
 import pytest
 from helpers import ROOT, run
 
-from pipeline import cli
+from pipeline.launch import cli
 
 
 def test_help_lists_the_groups_to_choose_from_presets_and_examples(tmp_path):

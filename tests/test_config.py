@@ -13,8 +13,9 @@ from hydra.errors import ConfigCompositionException
 
 from lsd_core import MagicFormula, ParameterError, TirFileError
 from lsd_core.differentials import KINDS
-from pipeline import storage
-from pipeline.build import (
+from pipeline.characteristics import configured_differentials, write_characteristics
+from pipeline.job import storage
+from pipeline.job.build import (
     CONF_DIR,
     build_inputs,
     compose_group,
@@ -23,7 +24,6 @@ from pipeline.build import (
     plain,
     tyre_from_config,
 )
-from pipeline.characteristics import configured_differentials, write_characteristics
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from helpers import ROOT, run, summary
 
-from pipeline import storage
+from pipeline.job import storage
 from pipeline.verify import verify_sweep
 
 SPEED = ["manoeuvre.speed_mps=15"]

@@ -1,5 +1,5 @@
 """The private Hydra, OmegaConf and logging behaviour the launcher relies on
-(pipeline/hydra_private.py): each test fails if a library changes it."""
+(pipeline/launch/hydra_private.py): each test fails if a library changes it."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
-from pipeline import hydra_private
-from pipeline.schema import register
-from pipeline.sweeper import parse_override
+from pipeline.job.schema import register
+from pipeline.launch import hydra_private
+from pipeline.launch.sweeper import parse_override
 
 
 def test_the_string_representer_quotes_what_would_read_back_otherwise():

@@ -1,4 +1,4 @@
-"""The project's launcher (pipeline/launcher.py): Hydra's job semantics and numbers, one
+"""The project's launcher (pipeline/launch/launcher.py): Hydra's job semantics and numbers, one
 composition per config structure, and its self-check."""
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ from hydra.types import RunMode
 from omegaconf import OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS
-from pipeline import schema
-from pipeline.build import CONF_DIR, compose_config
-from pipeline.launcher import (
+from pipeline.job import schema
+from pipeline.job.build import CONF_DIR, compose_config
+from pipeline.launch.launcher import (
     StructureCache,
     YamlBlocks,
     dump_documents,
@@ -28,7 +28,7 @@ from pipeline.launcher import (
     patched,
     workers,
 )
-from pipeline.sweeper import group_checker
+from pipeline.launch.sweeper import group_checker
 
 SWEEP = ["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5"]
 
@@ -122,7 +122,7 @@ def test_self_check_trips_when_the_values_are_not_applied(tmp_path):
     before any job runs, with one line naming the job and the key."""
     argv = ["run.py", *SWEEP, f"hydra.sweep.dir={tmp_path / 's'}",
             f"store_dir={tmp_path / 'store'}"]
-    code = ("import runpy, sys; import pipeline.launcher as launcher; "
+    code = ("import runpy, sys; import pipeline.launch.launcher as launcher; "
             "launcher.apply_values = lambda cfg, overrides: None; "
             f"sys.argv = {argv!r}; runpy.run_path('run.py', run_name='__main__')")
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,

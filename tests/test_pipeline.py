@@ -17,9 +17,9 @@ from helpers import ROOT, run, summary
 
 from lsd_core.channels import NAMES as CHANNELS
 from lsd_core.simulate import SUMMARY_NUMBERS
-from pipeline import storage
-from pipeline.build import compose_config
-from pipeline.identity import physics_config, run_id
+from pipeline.job import storage
+from pipeline.job.build import compose_config
+from pipeline.job.identity import physics_config, run_id
 from pipeline.results import ROW_COLUMNS, overrides, swept
 
 GRIP = ["tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45"]
@@ -181,7 +181,7 @@ def test_internal_error_is_a_failed_row_in_a_multirun(tmp_path, monkeypatch):
     from hydra.types import RunMode
     from omegaconf import open_dict
 
-    from pipeline import jobs
+    from pipeline.launch import jobs
 
     cfg = compose_config("diff=open", f"store_dir={tmp_path / 'store'}",
                          return_hydra_config=True)
@@ -281,7 +281,7 @@ def test_resume_after_a_killed_sweep(tmp_path):
 def test_staging_left_by_a_killed_writer_is_removed(tmp_path):
     """A process killed while storing leaves its staging directory; the next store of that
     run removes it if its process (named in it) is gone, and leaves a live writer's."""
-    from pipeline.build import build_inputs
+    from pipeline.job.build import build_inputs
 
     cfg = compose_config("diff=open", "manoeuvre.speed_mps=15", "solver.dt_s=0.002")
     physics = physics_config(cfg)
@@ -329,7 +329,7 @@ def test_physics_config_from_the_launchers_plain_data():
     it is resolved from the config instead."""
     from omegaconf import OmegaConf
 
-    from pipeline.launcher import task_plain
+    from pipeline.launch.launcher import task_plain
 
     cfg = compose_config("diff=vcp", "tyre.scaling.LMUX=1.1")
     plain = OmegaConf.to_container(cfg, resolve=False)
@@ -343,9 +343,9 @@ def test_physics_config_from_the_launchers_plain_data():
     assert task_plain(cfg) is None  # no job of the launcher runs in this process
 
 def test_experiment_presets_compose_their_sweeps():
-    from pipeline.schema import register
+    from pipeline.job.schema import register
 
-    register()  # the structured schemas, as run.py and pipeline.build do
+    register()  # the structured schemas, as run.py and pipeline.job.build do
     seven = "open,locked,plate,vc,vcp,torsen,active"
     for name, sweep in (("table1", {"diff": "open,locked,plate,vc,vcp",
                                     "manoeuvre.speed_mps": "15.0,27.5,28.0"}),

@@ -19,7 +19,7 @@ from lsd_core.simulate import SUMMARY_NUMBERS, summary_numbers
 from lsd_core.tyre import mf_forces, mounted_tyre_forces, road_tyre_forces
 from lsd_core.units import GRAVITY_MPS2
 from lsd_core.vehicle import max_power_engine_speed_radps
-from pipeline.sweeper import parse_override
+from pipeline.launch.sweeper import parse_override
 
 ROOT = Path(__file__).resolve().parent.parent
 

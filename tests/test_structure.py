@@ -9,6 +9,7 @@ import subprocess
 from pathlib import Path
 
 from helpers import ROOT
+from mutations import MUTATIONS
 
 
 def module_name(path: Path, root: Path) -> str:
@@ -16,10 +17,11 @@ def module_name(path: Path, root: Path) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def import_findings(package: Path) -> tuple[list[str], list[str], list[list[str]]]:
-    """(private names imported across modules, function-local imports of the package's own
-    modules, import cycles) of the package at ``package``. Importing ``a.b.c`` runs the
-    ``__init__`` of ``a`` and ``a.b`` too, so those are edges of the graph as well."""
+def import_graph(package: Path) -> tuple[dict[str, set[str]], list[str], list[str]]:
+    """(module -> the package's modules it imports, private names imported across modules,
+    function-local imports of the package's own modules) of the package at ``package``.
+    Importing ``a.b.c`` runs the ``__init__`` of ``a`` and ``a.b`` too, so those are edges of
+    the graph as well."""
     root, top = package.parent, package.name
     modules = {module_name(p, root): p for p in package.rglob("*.py")}
     private, local, edges = [], [], {m: set() for m in modules}
@@ -44,6 +46,13 @@ def import_findings(package: Path) -> tuple[list[str], list[str], list[list[str]
                 parts = target.split(".")
                 edges[name] |= {m for i in range(1, len(parts) + 1)
                                 if (m := ".".join(parts[:i])) in modules and m != name}
+    return edges, private, local
+
+
+def import_findings(package: Path) -> tuple[list[str], list[str], list[list[str]]]:
+    """(private names imported across modules, function-local imports of the package's own
+    modules, import cycles) of the package at ``package`` (:func:`import_graph`)."""
+    edges, private, local = import_graph(package)
     cycles, state = [], {}
 
     def visit(module: str, stack: list[str]) -> None:
@@ -57,7 +66,7 @@ def import_findings(package: Path) -> tuple[list[str], list[str], list[list[str]
         stack.pop()
         state[module] = "done"
 
-    for module in sorted(modules):
+    for module in sorted(edges):
         if module not in state:
             visit(module, [])
     return private, local, cycles
@@ -66,6 +75,38 @@ def import_findings(package: Path) -> tuple[list[str], list[str], list[list[str]
 def test_pipeline_has_no_cycle_private_import_or_local_import():
     private, local, cycles = import_findings(ROOT / "pipeline")
     assert private == [] and local == [] and cycles == []
+
+
+#: What each layer of pipeline/ may import of the pipeline (its package docstrings say so):
+#: the package itself is always allowed (its ``__init__`` runs on any import from it).
+LAYERS = {
+    "pipeline.job": ("pipeline.job",),
+    "pipeline.results": ("pipeline.job",),
+    "pipeline.launch": ("pipeline.job", "pipeline.results", "pipeline.launch"),
+}
+#: The one exception: the plugin shims register the optimiser's sweeper too.
+SHIMS = "pipeline.launch.plugins.hydra_plugins.lsd_study"
+
+
+def layer_violations(edges: dict[str, set[str]]) -> list[str]:
+    """``module -> imported`` for each import a module's layer (:data:`LAYERS`) forbids."""
+    found = []
+    for module, imported in edges.items():
+        layer = next((k for k in LAYERS if module == k or module.startswith(k + ".")), None)
+        if layer is None:
+            continue  # the tools at the top level may import any layer
+        exact = {"pipeline", *(("pipeline.optimise",) if module == SHIMS else ())}
+        found += [f"{module} -> {other}" for other in sorted(imported) if other not in exact
+                  and not any(other == a or other.startswith(a + ".") for a in LAYERS[layer])]
+    return found
+
+
+def test_pipeline_layers_import_only_the_layers_below():
+    edges, _, _ = import_graph(ROOT / "pipeline")
+    assert layer_violations(edges) == []
+    assert layer_violations({"pipeline.job.build": {"pipeline.launch.cli"},
+                             "pipeline.results": {"pipeline.report.kit", "pipeline.job"}}) \
+        == ["pipeline.job.build -> pipeline.launch.cli", "pipeline.results -> pipeline.report.kit"]
 
 
 def test_the_check_sees_each_kind_of_finding(tmp_path):
@@ -105,3 +146,10 @@ def test_the_project_speaks_of_itself_alone(tmp_path):
     assert work_mentions([ROOT / p for p in tracked if p != "tests/test_structure.py"]) == []
     (tmp_path / "a.md").write_text("fixed in session 5\nsee issue 27\nstart_new_session=True\n")
     assert work_mentions([tmp_path / "a.md"]) == ["a.md:1", "a.md:2"]
+
+
+def test_every_mutation_still_applies():
+    """Each mutation of tests/mutations.py finds its text in its file (a stale one would
+    mutate nothing and pass unseen)."""
+    stale = [m.name for m in MUTATIONS if m.old not in (ROOT / m.path).read_text()]
+    assert stale == []

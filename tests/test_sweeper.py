@@ -7,7 +7,7 @@ import itertools
 
 from helpers import run
 
-from pipeline.sweeper import covering_subset
+from pipeline.launch.sweeper import covering_subset
 
 
 def is_group(key: str) -> bool:

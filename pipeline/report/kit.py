@@ -2,7 +2,7 @@
 formatting, figure files, tables (CSV, Markdown and HTML) and the record of a written section.
 
 Imports only the standard library, numpy, pandas, matplotlib (lazily, :func:`pyplot`), the
-lsd_core registries and :mod:`pipeline.storage` and :mod:`pipeline.results`: every report
+lsd_core registries and :mod:`pipeline.job.storage` and :mod:`pipeline.results`: every report
 module may build on it.
 """
 
@@ -18,7 +18,7 @@ import pandas as pd
 
 from lsd_core.differentials import DIFFERENTIALS
 from lsd_core.simulate import Summary
-from pipeline import storage
+from pipeline.job import storage
 from pipeline.results import Study
 
 #: One colour per differential (its model's own), used by every figure.

@@ -16,7 +16,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from pipeline import storage
+from pipeline.job import storage
 from pipeline.report.kit import Section, figure_html, html_table, pyplot, save, table_cells
 from pipeline.results import Study
 

@@ -28,7 +28,7 @@ import pandas as pd
 
 from lsd_core.differentials import DIFFERENTIALS
 from lsd_core.manoeuvres import MANOEUVRES
-from pipeline import storage
+from pipeline.job import storage
 from pipeline.report import optimisation, standard
 from pipeline.report.kit import html_table, pyplot
 from pipeline.report.paper import (

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from lsd_core.units import RPM_PER_RADPS
-from pipeline import storage
+from pipeline.job import storage
 from pipeline.report.kit import (
     DIFF_COLOURS,
     direction,

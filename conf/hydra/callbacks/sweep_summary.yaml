@@ -1,5 +1,5 @@
 # @package hydra.callbacks
 # The sweep summary at a multirun's end, the failed jobs listed and exit status 1 if any
-# (pipeline/jobs.py). The setup optimisation (conf/optimise.yaml) keeps its own records instead.
+# (pipeline/launch/jobs.py). The setup optimisation (conf/optimise.yaml) keeps its own records instead.
 sweep_summary:
-  _target_: pipeline.jobs.SweepSummary
+  _target_: pipeline.launch.jobs.SweepSummary

@@ -1,6 +1,6 @@
 # @package hydra.help
 # python run.py --help: what the tool does, the groups to choose from (listed from conf/ by
-# pipeline/cli.py, without the internal schema groups), the presets and examples.
+# pipeline/launch/cli.py, without the internal schema groups), the presets and examples.
 app_name: lsd-study
 header: |
   lsd-study: limited-slip differential studies in a front-wheel-drive racing car (open,

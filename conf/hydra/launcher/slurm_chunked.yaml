@@ -1,5 +1,5 @@
 # @package hydra.launcher
-# A Slurm cluster through submitit, several jobs per array task (pipeline/launcher.py):
+# A Slurm cluster through submitit, several jobs per array task (pipeline/launch/launcher.py):
 # python run.py -m hydra/launcher=slurm_chunked store_dir=/shared/lsd-store ...
 # Each job is one simulation (~0.1 s); 50 jobs make a task of a few seconds.
 _target_: hydra_plugins.lsd_study.ChunkedSubmititLauncher

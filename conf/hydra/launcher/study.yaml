@@ -1,5 +1,5 @@
 # @package hydra.launcher
-# The project's launcher (pipeline/launcher.py): Hydra's job semantics, one composition per
+# The project's launcher (pipeline/launch/launcher.py): Hydra's job semantics, one composition per
 # config structure, workers for the whole sweep. hydra/launcher=basic (or joblib_local,
 # slurm) brings back Hydra's.
 _target_: hydra_plugins.lsd_study.StudyLauncher

@@ -43,7 +43,7 @@ CHARACTERISTICS = LOCKING, FRICTION, VISCOSITY = (
 #: The files of a setup optimisation's sweep folder (pipeline.optimise).
 STUDY_DB, TRIALS, RESULTS, REFERENCES = ("optuna.db", "trials.parquet",
                                        "optimization_results.yaml", "references.parquet")
-#: Hex digits of a run id (its directory name in the store; pipeline.identity makes them).
+#: Hex digits of a run id (its directory name in the store; pipeline.job.identity makes them).
 RUN_ID_LENGTH = 16
 #: Units of the named columns (channels and summary numbers); other columns (swept overrides)
 #: get theirs from the suffix of their name.

@@ -11,64 +11,30 @@ from __future__ import annotations
 import logging
 import math
 import os
-import platform
-import socket
-import subprocess
 import sys
 import time
-from datetime import UTC, datetime
-from functools import lru_cache
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from hydra.errors import HydraException
 from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from hydra.utils import to_absolute_path
 from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import OmegaConfBaseException
 
-from lsd_core import ParameterError, TirFileError
-from pipeline import aggregate, cli, storage
-from pipeline.build import PHYSICS_GROUPS, build_inputs
-from pipeline.identity import code_digest, physics_config, run_id
-from pipeline.launcher import task_plain
+from pipeline.job import aggregate, storage
+from pipeline.job.build import PHYSICS_GROUPS
+from pipeline.job.identity import physics_config
+from pipeline.job.run import INPUT_ERRORS, stored_run
+from pipeline.job.storage import SUMMARY
+from pipeline.launch import cli
+from pipeline.launch.launcher import task_plain
+from pipeline.launch.sweeper import parse_override
 from pipeline.results import RESULT_COLUMNS, ROW_COLUMNS, TEXT_COLUMNS, Status
-from pipeline.storage import SUMMARY
-from pipeline.sweeper import parse_override
 
 log = logging.getLogger("lsd_study")
 JOBS_TOTAL = ".jobs_total"
-ROOT = Path(__file__).resolve().parent.parent
-#: Errors that are the user's to fix (bad input, a .tir file, an unwritable or full store, a
-#: config Hydra or OmegaConf refuses): one line. Anything else is a bug and keeps its trace.
-INPUT_ERRORS = (ParameterError, TirFileError, storage.StoreError, HydraException,
-                OmegaConfBaseException)
-
-
-@lru_cache(maxsize=1)
-def environment() -> dict[str, Any]:
-    """Provenance that does not change within a process: code version, packages, host."""
-    def git(*args: str) -> str:
-        try:
-            return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True,
-                                  timeout=10, check=True).stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            return "unknown"
-    packages = ("numpy", "scipy", "numba", "pyarrow", "hydra-core", "omegaconf")
-    return {
-        "code_digest": code_digest(),
-        "git_commit": git("rev-parse", "HEAD"),
-        "git_dirty": git("status", "--porcelain", "--untracked-files=no") not in ("",),
-        "python": platform.python_version(),
-        "packages": {name: metadata.version(name) for name in packages},
-        "host": socket.gethostname(),
-    }
-
-
 def swept_overrides(cfg: DictConfig, task_overrides: list[str]) -> dict[str, Any]:
     """The job's physics overrides, each with its value as composed (typed by the schema).
 
@@ -134,28 +100,6 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
 def _target_speed(cfg: DictConfig) -> float:
     speed = cfg.manoeuvre.get("speed_mps")  # a held-speed manoeuvre's target speed
     return math.nan if speed is None else float(speed)
-
-
-def stored_run(physics: dict[str, Any], store: Path, force: bool = False
-               ) -> tuple[str, dict[str, Any], bool]:
-    """The run of a physics config from the store, simulated and stored first unless it is
-    there (or ``force``): (run id, its result row, whether it was a cache hit). The run id is
-    the one ``run.py`` gives the same physics."""
-    inputs = build_inputs(physics)
-    rid = run_id(physics)
-    run_dir = store / rid
-    cache_hit = not force and storage.verified_provenance(run_dir) is not None
-    if cache_hit:
-        stored = storage.read_table(run_dir / storage.RESULT).to_pylist()[0]  # checksum verified
-    else:
-        if run_dir.exists():
-            log.info("replacing stored run %s (%s)", rid, "force" if force else "corrupt")
-            storage.discard_run(store, rid)
-        result = inputs.simulate()
-        storage.store_run(store, rid, result, physics, {
-            **environment(), "started_utc": datetime.now(UTC).isoformat()})
-        stored = storage.result_row(result)  # what was stored, without reading it back
-    return rid, stored, cache_hit
 
 
 def _simulate_or_reuse(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:

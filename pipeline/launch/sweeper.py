@@ -11,8 +11,8 @@ a + b + c compositions instead of a * b * c. Everything else (job order, batches
 is Hydra's.
 
 Hydra only loads sweepers from its ``hydra_plugins`` namespace; the shim that puts this class
-there is ``pipeline/plugins/hydra_plugins/lsd_study`` (:mod:`pipeline.plugins`), selected by
-``conf/hydra/sweeper/covering.yaml``.
+there is ``pipeline/launch/plugins/hydra_plugins/lsd_study`` (:mod:`pipeline.launch.plugins`),
+selected by ``conf/hydra/sweeper/covering.yaml``.
 """
 
 from __future__ import annotations

@@ -23,9 +23,9 @@ from lsd_core.manoeuvre import Manoeuvre
 from lsd_core.manoeuvres import MANOEUVRES
 from lsd_core.simulate import SimulationResult, SolverParams, simulate
 from lsd_core.vehicle import VehicleParams
-from pipeline import schema
+from pipeline.job import schema
 
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 #: The groups whose values define a run's physics (and so its run id).
 PHYSICS_GROUPS = ("vehicle", "tyre", "diff", "manoeuvre", "driver", "solver")
 
@@ -150,7 +150,7 @@ def params_from_config(cls: type, node: DictConfig | dict[str, Any], prefix: str
 
 def build_inputs(cfg: DictConfig | Mapping[str, Any]) -> RunInputs:
     """Validate and build every lsd_core object of a composed configuration (or of its
-    physics groups as plain data, :func:`pipeline.identity.physics_config`)."""
+    physics groups as plain data, :func:`pipeline.job.identity.physics_config`)."""
     return RunInputs(
         vehicle=params_from_config(VehicleParams, cfg["vehicle"], "vehicle"),
         tyre=tyre_from_config(cfg["tyre"]),

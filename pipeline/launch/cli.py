@@ -14,13 +14,12 @@ import re
 import shutil
 import sys
 import textwrap
-from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from pipeline.schema import SCHEMAS
+from pipeline.job.build import CONF_DIR
+from pipeline.job.schema import SCHEMAS
 
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 #: conf/ folders that are not groups a user picks an option from.
 INTERNAL = ("schema", "hydra", "experiment")
 #: The launchers that submit to Slurm (their group option names).

@@ -1,4 +1,4 @@
-"""Puts the project's Hydra plugins (``pipeline/plugins/hydra_plugins/lsd_study``) on Hydra's
+"""Puts the project's Hydra plugins (``pipeline/launch/plugins/hydra_plugins/lsd_study``) on Hydra's
 ``hydra_plugins`` namespace.
 
 Hydra finds sweepers and launchers by scanning the ``hydra_plugins`` namespace package with

@@ -1,6 +1,6 @@
 """Sweep aggregation: the job rows of a sweep directory as one ``summary.parquet``.
 
-``python -m pipeline.aggregate SWEEP_DIR`` rebuilds it by hand (e.g. after a killed sweep).
+``python -m pipeline.job.aggregate SWEEP_DIR`` rebuilds it by hand (e.g. after a killed sweep).
 Rows are sorted by job number (the numbered job directories, not their string order).
 """
 
@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pyarrow as pa
 
-from pipeline import storage
-from pipeline.storage import SUMMARY
+from pipeline.job import storage
+from pipeline.job.storage import SUMMARY
 
 
 def job_dirs(sweep_dir: Path) -> list[Path]:

@@ -1,13 +1,13 @@
 """Every use of a private Hydra, OmegaConf or logging name in the project, in one place.
 
-The launcher (:mod:`pipeline.launcher`) takes these shortcuts to keep a job's cost in its
+The launcher (:mod:`pipeline.launch.launcher`) takes these shortcuts to keep a job's cost in its
 simulation; each function here is the one door to one private name, and
 ``tests/test_hydra_private.py`` has a test for each that fails if the library changes the
 behaviour relied on. ``pyproject.toml`` bounds hydra-core and omegaconf to the versions these
 were checked with (hydra-core 1.3, omegaconf 2.3). One import of Hydra's internal package
 stays outside: the sweeper plugin's base class, ``BasicSweeper``, which must be imported in
 the plugin module itself while Hydra scans its plugins
-(``pipeline/plugins/hydra_plugins/lsd_study``).
+(``pipeline/launch/plugins/hydra_plugins/lsd_study``).
 """
 
 from __future__ import annotations

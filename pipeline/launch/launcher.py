@@ -3,7 +3,7 @@
 Hydra's launchers compose every job's config from scratch (``load_sweep_config``: the defaults
 list, every config file, the schemas), 0.1-0.3 s a job here, most of a sweep's time. Jobs that
 share a structure (the group choices and the add, delete and package overrides: as in
-:func:`pipeline.sweeper.covering_subset`) differ only in value overrides, which Hydra applies
+:func:`pipeline.launch.sweeper.covering_subset`) differ only in value overrides, which Hydra applies
 last, one by one, onto the composed config. So this launcher composes once per structure with
 Hydra and applies each job's value overrides to that config in place (the previous job's
 undone first) with Hydra's own override parser and applicator (typed by the structured
@@ -56,7 +56,7 @@ from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
 
-from pipeline.hydra_private import (
+from pipeline.launch.hydra_private import (
     apply_value_overrides,
     flush_loggers,
     overrides_dirname,
@@ -65,7 +65,7 @@ from pipeline.hydra_private import (
     replace_list,
     str_representer,
 )
-from pipeline.sweeper import covering_subset, group_checker, is_structural, parse_override
+from pipeline.launch.sweeper import covering_subset, group_checker, is_structural, parse_override
 
 log = logging.getLogger(__name__)
 
@@ -611,7 +611,7 @@ def workers(n_jobs: int, n_tasks: int) -> int:
 
 
 class StudyLauncherBase(Launcher):
-    """The launcher (its Hydra plugin class is in ``pipeline/plugins``)."""
+    """The launcher (its Hydra plugin class is in ``pipeline/launch/plugins``)."""
 
     #: it builds every job's config before the first job runs, so the covering sweeper's
     #: own pre-launch validation is redundant
