@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 
 import pytest
@@ -41,6 +42,29 @@ def test_a_slurm_launcher_without_slurm_is_one_line_before_any_job(tmp_path, lau
     assert done.stderr.strip().splitlines() == [
         f"error: hydra/launcher={launcher} submits to Slurm, and this machine has none (no "
         "sbatch on the PATH): run on the cluster's login node, or drop the option to run here"]
+    assert not (tmp_path / "s" / "0").exists()
+
+
+@pytest.mark.parametrize("launcher", cli.SLURM_LAUNCHERS)
+def test_a_slurm_launcher_whose_controller_is_down_is_one_line_before_any_job(tmp_path,
+                                                                            launcher):
+    """``sbatch`` is there but the controller does not answer (Slurm's own message, from a
+    stand-in ``sinfo`` that fails as a real one does with slurmctld down)."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    for name, body in (("sbatch", "exit 0"), ("sinfo", "echo 'slurm_load_partitions: Unable to "
+                                                       "contact slurm controller (connect "
+                                                       "failure)' >&2; exit 1")):
+        (bin_dir / name).write_text(f"#!/bin/sh\n{body}\n")
+        (bin_dir / name).chmod(0o755)
+    done = run(["-m", f"hydra/launcher={launcher}", "diff=open",
+                f"hydra.sweep.dir={tmp_path / 's'}"], tmp_path, check=False,
+               env={**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}"})
+    assert done.returncode == 1 and "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        f"error: hydra/launcher={launcher} submits to Slurm, and its controller does not "
+        "answer (sinfo: slurm_load_partitions: Unable to contact slurm controller (connect "
+        "failure)): check slurmctld, or drop the option to run here"]
     assert not (tmp_path / "s" / "0").exists()
 
 

@@ -81,6 +81,27 @@ def test_each_stored_file_is_read_and_hashed_once(study, tmp_path, monkeypatch):
     # characteristics
 
 
+def test_the_page_leads_with_the_result_from_the_stored_numbers(study, tmp_path):
+    """The first section states what was compared and the finding, with numbers computed
+    from the stored runs (here open against VCP at 27.5 m/s: one of them slowest by the
+    difference of their stored times); the car's parameters come after the figures."""
+    write_report(dirs(study), tmp_path / "report", figure_workers=1)
+    page = html.unescape((tmp_path / "report" / "report.html").read_text())
+    runs = pq.read_table(study / "corner" / "summary.parquet").to_pandas()
+    fast = runs[runs["speed_mps"] == 27.5].set_index("diff")["manoeuvre_time_s"]
+    slow, quick = fast.idxmax(), fast.idxmin()
+    sections = re.findall(r"<h2 id='s\d+'>(.*?)</h2>", page)
+    assert sections[0] == "The result"
+    assert sections.index("The car and tyre (from the stored configuration)") > sections.index(
+        "Table 1: constant-velocity corner")
+    first = page.split("<h2 id='s2'>")[0]
+    assert (f"At 27.5 m/s on the limit the slowest is {slow}, "
+            f"{fast[slow] - fast[quick]:.3f} s behind the quickest ({quick})") in first
+    assert "the paper's slowest is open, 0.028 s behind the quickest" in first
+    slow15 = runs[runs["speed_mps"] == 15.0]["manoeuvre_time_s"]
+    assert f"lie within {slow15.max() - slow15.min():.3f} s of each other" in first
+
+
 def test_tables_hold_the_stored_numbers_exactly(study):
     out = study / "report_tables"
     write_report(dirs(study), out)

@@ -12,6 +12,7 @@ import dataclasses
 import difflib
 import re
 import shutil
+import subprocess
 import sys
 import textwrap
 
@@ -107,13 +108,32 @@ def refuse_optimisation(config: DictConfig) -> None:
         sys.exit(2)
 
 
+#: Seconds to wait for the Slurm controller's answer before calling it unreachable.
+CONTROLLER_TIMEOUT_S = 20
+
+
 def refuse_missing_scheduler(config: DictConfig) -> None:
     """One line and exit status 1 before any job if the chosen launcher needs Slurm and this
-    machine has none (no ``sbatch`` on the PATH)."""
+    machine has none (no ``sbatch`` on the PATH) or cannot reach its controller (``sinfo``
+    fails or does not answer)."""
     choice = config.hydra.runtime.choices.get("hydra/launcher")
     executor = config.hydra.launcher.get("executor", "slurm")
-    if choice in SLURM_LAUNCHERS and executor == "slurm" and shutil.which("sbatch") is None:
+    if choice not in SLURM_LAUNCHERS or executor != "slurm":
+        return
+    if shutil.which("sbatch") is None:
         print(f"error: hydra/launcher={choice} submits to Slurm, and this machine has none (no "
               "sbatch on the PATH): run on the cluster's login node, or drop the option to "
               "run here", file=sys.stderr)
+        sys.exit(1)
+    try:
+        done = subprocess.run(["sinfo", "--noheader", "--format=%P"], capture_output=True,
+                              text=True, timeout=CONTROLLER_TIMEOUT_S)
+        reason = None if done.returncode == 0 else (
+            (done.stderr or done.stdout).strip().splitlines() or [f"exit {done.returncode}"])[0]
+    except (OSError, subprocess.TimeoutExpired) as err:
+        reason = str(err).splitlines()[0]
+    if reason is not None:
+        print(f"error: hydra/launcher={choice} submits to Slurm, and its controller does not "
+              f"answer (sinfo: {reason}): check slurmctld, or drop the option to run here",
+              file=sys.stderr)
         sys.exit(1)

@@ -37,6 +37,7 @@ from pipeline.report.paper import (
     PAPER_MANOEUVRES,
     Figure,
     paper_parts,
+    result_part,
     write_tables,
 )
 from pipeline.report.sweeps import PRESENTED, swept_figure, swept_section
@@ -59,7 +60,6 @@ def _about_parts(study: Study) -> list[str]:
              "<p>Read:</p><ul>" + "".join(f"<li>{s}</li>" for s in sweeps)
              + ("<li>the differentials' characteristics</li>" if study.characteristics else "")
              + "</ul>"]
-    parts += _setup_parts(study)
     kinds = [k for k in MANOEUVRES if k in set(runs.get("manoeuvre", ()))]
     diffs = [k for k in DIFFERENTIALS if k in set(runs.get("diff", ()))]
     parts.append("<h3>Manoeuvres</h3><ul>" + "".join(
@@ -93,9 +93,8 @@ def _setup_parts(study: Study) -> list[str]:
         varies = sorted(k for k in values if any(c[group].get(k) != values[k] for c in configs))
         rows = [[k, _value_text(v) + (" (varies: see what was swept)" if k in varies else "")]
                 for k, v in values.items()]
-        parts.append(f"<h3>{title} (from the stored configuration)</h3>"
-                     + html_table(["parameter", "value"], rows))
-    return parts
+        parts.append(f"<h3>{title}</h3>" + html_table(["parameter", "value"], rows))
+    return ["<h2>The car and tyre (from the stored configuration)</h2>", *parts]
 
 
 def _value_text(value: Any) -> str:
@@ -112,7 +111,8 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
     the paper study's), then ``sections`` (the standard tests' HTML parts), the gaps and the
     provenance."""
     esc = html.escape
-    parts = _about_parts(study)
+    parts = [result_part(tables)] if tables else []
+    parts += _about_parts(study)
     if tables:
         parts += paper_parts(tables, out)
         parts.append("<h2>Which runs fill Table 1 and the figures</h2>")
@@ -120,6 +120,7 @@ def write_html(study: Study, tables: dict[str, pd.DataFrame], out: Path,
         parts.append("<ul>" + "".join(f"<li>{esc(c)}</li>" for c in choices) + "</ul>"
                      if choices else "<p>Each cell and each line has exactly one run.</p>")
     parts.extend(sections)
+    parts += _setup_parts(study)
     parts.append("<h2>Missing, failed and corrupt runs</h2>")
     gaps = sorted(set(study.gaps))
     parts.append("<ul>" + "".join(f"<li class='gap'>{esc(g)}</li>" for g in gaps) + "</ul>"

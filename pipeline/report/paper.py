@@ -388,6 +388,58 @@ KNOWN_GAPS = (
 )
 
 
+#: Table 1's agreement bands: a cell within these of the paper's counts as matched.
+AGREEMENT = {"manoeuvre_time_s": 0.010, "peak_lateral_acceleration_mps2": 0.15}
+
+
+def _times(t1: pd.DataFrame, speed: float, column: str) -> pd.Series:
+    rows = t1[(t1["metric"] == "manoeuvre_time_s") & (t1["speed_mps"] == speed)]
+    return rows.set_index("diff")[column].dropna()
+
+
+def _slowest(times: pd.Series) -> str:
+    """'<diff>, <loss> s behind the quickest (<diff>)' of a speed's corner times."""
+    slow, quick = times.idxmax(), times[times == times.min()].index
+    return (f"{slow}, {times[slow] - times.min():.3f} s behind the quickest "
+            f"({', '.join(quick)})")
+
+
+def result_part(tables: dict[str, pd.DataFrame]) -> str:
+    """The page's first section: what was compared, the finding with its numbers (from our
+    runs), and how it compares with the paper (Table 1's agreement, the paper's own finding
+    from its table)."""
+    t1, sp = tables["table1"], tables["skidpan"]
+    speeds = sorted(t1["speed_mps"].unique())
+    low, high = speeds[0], speeds[1:]
+    sentences = []
+    for speed in high:
+        ours, paper = _times(t1, speed, "ours"), _times(t1, speed, "paper")
+        if len(ours) > 1:
+            sentences.append(f"At {speed:g} m/s on the limit the slowest is {_slowest(ours)}; "
+                             f"the paper's slowest is {_slowest(paper)}.")
+    ours = _times(t1, low, "ours")
+    if len(ours) > 1:
+        sentences.append(f"At {low:g} m/s, inside the grip, the {len(ours)} corner times lie "
+                         f"within {ours.max() - ours.min():.3f} s of each other.")
+    limits = sp.dropna(subset=["ours", "paper"])
+    if not limits.empty:
+        sentences.append("Skid pan limits: " + ", ".join(
+            f"{r.diff} {r.ours:.2f} m/s^2 (paper {r.paper:.1f})" for r in limits.itertuples())
+            + ".")
+    cells = t1.dropna(subset=["ours"])
+    within = sum(abs(r.difference) <= AGREEMENT[r.metric] for r in cells.itertuples())
+    sentences.append(f"Table 1: {within} of {len(t1)} cells within "
+                     f"{AGREEMENT['manoeuvre_time_s']:.3f} s or "
+                     f"{AGREEMENT['peak_lateral_acceleration_mps2']:.2f} m/s^2 of the paper's"
+                     + (f" ({len(t1) - len(cells)} missing)" if len(cells) < len(t1) else "")
+                     + ".")
+    compared = ", ".join(sorted(set(t1["diff"]), key=PAPER_DIFFS.index))
+    return (f"<h2>The result</h2><p>The {compared} differentials in the same front-drive car, "
+            f"through the paper's constant-velocity corner (a 50 m radius bend at "
+            f"{', '.join(f'{v:g}' for v in speeds)} m/s) and on its 30 m skid pan:</p><ul>"
+            + "".join(f"<li>{html.escape(s)}</li>" for s in sentences) + "</ul>")
+
+
 def paper_parts(tables: dict[str, pd.DataFrame], out: Path) -> list[str]:
     """Table 1, the skid pan limits and the paper's figures, as HTML."""
     parts = ["<h2>Table 1: constant-velocity corner</h2><p>Each cell: ours (paper, "
