@@ -11,7 +11,7 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from pipeline.job import schema
+from pipeline import schema
 from pipeline.launch import cli, jobs, plugins
 
 schema.register()

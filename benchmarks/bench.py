@@ -67,7 +67,7 @@ def timed(cmd: list[str], **kwargs) -> tuple[float, subprocess.CompletedProcess]
 
 
 def single_run() -> dict:
-    from pipeline.job.build import compose_inputs
+    from pipeline.build import compose_inputs
 
     inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
     start = time.perf_counter()
@@ -90,8 +90,9 @@ SPLIT = r"""
 import time, json, sys
 t0 = time.perf_counter()
 from pathlib import Path
-from pipeline.job import schema, storage
-from pipeline.job.build import build_inputs, compose_config
+from pipeline import schema
+from pipeline.job import storage
+from pipeline.build import build_inputs, compose_config
 from pipeline.job.identity import physics_config, run_id
 t1 = time.perf_counter()
 cfg = compose_config("diff=vcp", "manoeuvre.speed_mps=27.5")
@@ -223,7 +224,7 @@ def optimisation(tmp: Path) -> dict:
 
 
 def accuracy() -> list[dict]:
-    from pipeline.job.build import compose_inputs
+    from pipeline.build import compose_inputs
 
     rows = []
     for dt in (0.005, 0.004, 0.0025, 0.002, 0.00125, 0.001, 0.0005, 0.00025):

@@ -94,7 +94,7 @@ def _ns_per_call(loop, args: tuple) -> float:
 
 def step_costs() -> dict:
     """ns per call of each compiled part of a step, and the step they add up to."""
-    from pipeline.job.build import compose_inputs
+    from pipeline.build import compose_inputs
 
     inputs = compose_inputs("diff=vcp", "manoeuvre=liftoff")
     car = inputs.vehicle.constants(inputs.tyre.unloaded_radius_m, inputs.tyre.vx_low_mps,

@@ -46,6 +46,21 @@ def _ready() -> bool:
     return True
 
 
+def cache_dir() -> Path:
+    """numba's cache directory for this source (:func:`source_digest`)."""
+    return Path(numba.config.CACHE_DIR)
+
+
+def compiled_or_cached(function) -> bool:
+    """Whether ``function`` (a :data:`jit` function) is compiled in this process or held in
+    numba's cache for this source: its next first call in a process loads it (about a
+    second) instead of compiling it."""
+    if function.signatures:
+        return True
+    module = function.py_func.__module__.rpartition(".")[2]
+    return any(cache_dir().rglob(f"{module}.{function.py_func.__qualname__}-*.nbi"))
+
+
 def load_compiler() -> None:
     """Load numba's compiler registries now, not at the process's first compiled call (which
     does: about 0.6 s, scipy.linalg with them), e.g. before forking workers that would each

@@ -72,7 +72,7 @@ from lsd_core.channels import (
     N_CHANNELS,
     WHEELS,
 )
-from lsd_core.compiled import jit, jit_inline
+from lsd_core.compiled import compiled_or_cached, jit, jit_inline
 from lsd_core.differential import (
     LEFT_FASTER,
     RIGHT_FASTER,
@@ -670,6 +670,12 @@ def end_reason(end: int, manoeuvre: Manoeuvre) -> str:
     if key and hasattr(manoeuvre, key):
         reason += f" manoeuvre.{key}={getattr(manoeuvre, key):g} {unit}"
     return reason
+
+
+def loop_compiled() -> bool:
+    """Whether the simulation's compiled loop is ready (compiled here or in numba's cache):
+    else the next run compiles it first, one to two minutes on one core."""
+    return compiled_or_cached(_run)
 
 
 def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,

@@ -32,8 +32,8 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 from scipy.optimize import least_squares
 
+from pipeline.build import CONF_DIR, build_inputs, compose_config
 from pipeline.job import storage
-from pipeline.job.build import CONF_DIR, build_inputs, compose_config
 from pipeline.results import Status
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"

@@ -24,8 +24,8 @@ import pyarrow as pa
 
 from lsd_core.differential import Differential
 from lsd_core.differentials import KINDS
+from pipeline.build import compose_group, differential_from_config, plain
 from pipeline.job import storage
-from pipeline.job.build import compose_group, differential_from_config, plain
 
 SHEAR_RATES_1PS = np.logspace(0.0, 5.0, 101)
 

@@ -39,8 +39,9 @@ from hydra.utils import to_absolute_path
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS, summary_numbers
-from pipeline.job import schema, storage
-from pipeline.job.build import manoeuvre_from_config, plain
+from pipeline import schema
+from pipeline.build import manoeuvre_from_config, plain
+from pipeline.job import storage
 from pipeline.job.identity import physics_config
 from pipeline.job.run import INPUT_ERRORS, stored_run
 from pipeline.launch import cli, plugins

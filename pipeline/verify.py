@@ -20,8 +20,8 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS
+from pipeline.build import build_inputs, tir_path
 from pipeline.job import storage
-from pipeline.job.build import build_inputs, tir_path
 from pipeline.job.identity import code_digest
 from pipeline.results import timeseries_file
 

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import settings
 from omegaconf import DictConfig
 
-from pipeline.job.build import compose_config
+from pipeline.build import compose_config
 
 # Property tests draw the same examples on every run: a green CI stays green for the same code.
 settings.register_profile("deterministic", derandomize=True)

@@ -10,7 +10,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 
 from lsd_core.vehicle import VehicleConstants
-from pipeline.job.build import RunInputs, compose_inputs
+from pipeline.build import RunInputs, compose_inputs
 
 ROOT = Path(__file__).resolve().parent.parent
 TIR_DIR = ROOT / "conf" / "tyre" / "tir"

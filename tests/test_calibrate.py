@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from pipeline import calibrate
-from pipeline.job.build import CONF_DIR, compose_config
+from pipeline.build import CONF_DIR, compose_config
 
 #: The grip level, identifiable from the two skid pan limits (both rise with it). The front roll
 #: share is not, once the inner rear wheel lifts: the limits then vary by < 0.3 m/s^2 and not

@@ -13,9 +13,7 @@ from hydra.errors import ConfigCompositionException
 
 from lsd_core import MagicFormula, ParameterError, TirFileError
 from lsd_core.differentials import KINDS
-from pipeline.characteristics import configured_differentials, write_characteristics
-from pipeline.job import storage
-from pipeline.job.build import (
+from pipeline.build import (
     CONF_DIR,
     build_inputs,
     compose_group,
@@ -24,6 +22,8 @@ from pipeline.job.build import (
     plain,
     tyre_from_config,
 )
+from pipeline.characteristics import configured_differentials, write_characteristics
+from pipeline.job import storage
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -33,7 +33,7 @@ from lsd_core.differentials.viscous import (
     viscous_coupling_locking_torque_nm,
 )
 from lsd_core.params import ParameterError
-from pipeline.job.build import differential_from_config
+from pipeline.build import differential_from_config
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 

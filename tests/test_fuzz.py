@@ -18,7 +18,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import ValidationError
 
 from lsd_core import ParameterError
-from pipeline.job.build import build_inputs, compose_config
+from pipeline.build import build_inputs, compose_config
 
 BAD_VALUES = (0, -1.0, math.nan, math.inf, -math.inf, 1e300, "abc", True)
 PHYSICS = ("vehicle", "tyre", "diff", "manoeuvre", "driver", "solver")

@@ -14,9 +14,9 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
-from pipeline.job.schema import register
 from pipeline.launch import hydra_private
 from pipeline.launch.sweeper import parse_override
+from pipeline.schema import register
 
 
 def test_the_string_representer_quotes_what_would_read_back_otherwise():

@@ -17,8 +17,8 @@ from hydra.types import RunMode
 from omegaconf import OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS
-from pipeline.job import schema
-from pipeline.job.build import CONF_DIR, compose_config
+from pipeline import schema
+from pipeline.build import CONF_DIR, compose_config
 from pipeline.launch.launcher import (
     StructureCache,
     YamlBlocks,

@@ -201,7 +201,7 @@ def test_each_preset_optimises_each_number_the_way_that_is_better():
     from hydra import compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
-    from pipeline.job.schema import register
+    from pipeline.schema import register
 
     register()  # the structured schemas, as the optimiser does
     producers = {"manoeuvre_time_s": "corner", "lateral_acceleration_limit_mps2": "skidpan",

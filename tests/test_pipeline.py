@@ -17,8 +17,8 @@ from helpers import ROOT, run, summary
 
 from lsd_core.channels import NAMES as CHANNELS
 from lsd_core.simulate import SUMMARY_NUMBERS
+from pipeline.build import compose_config
 from pipeline.job import storage
-from pipeline.job.build import compose_config
 from pipeline.job.identity import physics_config, run_id
 from pipeline.results import ROW_COLUMNS, overrides, swept
 
@@ -281,7 +281,7 @@ def test_resume_after_a_killed_sweep(tmp_path):
 def test_staging_left_by_a_killed_writer_is_removed(tmp_path):
     """A process killed while storing leaves its staging directory; the next store of that
     run removes it if its process (named in it) is gone, and leaves a live writer's."""
-    from pipeline.job.build import build_inputs
+    from pipeline.build import build_inputs
 
     cfg = compose_config("diff=open", "manoeuvre.speed_mps=15", "solver.dt_s=0.002")
     physics = physics_config(cfg)
@@ -343,9 +343,9 @@ def test_physics_config_from_the_launchers_plain_data():
     assert task_plain(cfg) is None  # no job of the launcher runs in this process
 
 def test_experiment_presets_compose_their_sweeps():
-    from pipeline.job.schema import register
+    from pipeline.schema import register
 
-    register()  # the structured schemas, as run.py and pipeline.job.build do
+    register()  # the structured schemas, as run.py and pipeline.build do
     seven = "open,locked,plate,vc,vcp,torsen,active"
     for name, sweep in (("table1", {"diff": "open,locked,plate,vc,vcp",
                                     "manoeuvre.speed_mps": "15.0,27.5,28.0"}),

@@ -19,8 +19,8 @@ import pyarrow.parquet as pq
 import pytest
 from nbclient import NotebookClient
 
+from pipeline.build import compose_inputs
 from pipeline.job import storage
-from pipeline.job.build import compose_inputs
 from pipeline.report import kit, paper, standard
 from pipeline.report.page import write_report
 from pipeline.results import load_study

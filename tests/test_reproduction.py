@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pipeline.build import compose_inputs
 from pipeline.calibrate import REFERENCE_DIR, TOLERANCES, read_targets
-from pipeline.job.build import compose_inputs
 
 DIFFS = ("open", "locked", "plate", "vc", "vcp")
 BIASING = DIFFS[1:]

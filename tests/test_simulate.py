@@ -25,7 +25,7 @@ from lsd_core.vehicle import (
     derivatives,
     steady_straight_state,
 )
-from pipeline.job.build import manoeuvre_from_config
+from pipeline.build import manoeuvre_from_config
 
 PATH_LENGTH_M = 120.0 + 25.0 * math.pi
 TYRE, CAR = inputs().tyre, inputs().vehicle

@@ -80,9 +80,12 @@ def test_pipeline_has_no_cycle_private_import_or_local_import():
 #: What each layer of pipeline/ may import of the pipeline (its package docstrings say so):
 #: the package itself is always allowed (its ``__init__`` runs on any import from it).
 LAYERS = {
-    "pipeline.job": ("pipeline.job",),
+    "pipeline.schema": (),
+    "pipeline.build": ("pipeline.schema",),
+    "pipeline.job": ("pipeline.schema", "pipeline.build", "pipeline.job"),
     "pipeline.results": ("pipeline.job",),
-    "pipeline.launch": ("pipeline.job", "pipeline.results", "pipeline.launch"),
+    "pipeline.launch": ("pipeline.schema", "pipeline.build", "pipeline.job",
+                        "pipeline.results", "pipeline.launch"),
 }
 #: The one exception: the plugin shims register the optimiser's sweeper too.
 SHIMS = "pipeline.launch.plugins.hydra_plugins.lsd_study"
@@ -104,9 +107,9 @@ def layer_violations(edges: dict[str, set[str]]) -> list[str]:
 def test_pipeline_layers_import_only_the_layers_below():
     edges, _, _ = import_graph(ROOT / "pipeline")
     assert layer_violations(edges) == []
-    assert layer_violations({"pipeline.job.build": {"pipeline.launch.cli"},
+    assert layer_violations({"pipeline.build": {"pipeline.launch.cli"},
                              "pipeline.results": {"pipeline.report.kit", "pipeline.job"}}) \
-        == ["pipeline.job.build -> pipeline.launch.cli", "pipeline.results -> pipeline.report.kit"]
+        == ["pipeline.build -> pipeline.launch.cli", "pipeline.results -> pipeline.report.kit"]
 
 
 def test_the_check_sees_each_kind_of_finding(tmp_path):

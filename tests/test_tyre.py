@@ -18,7 +18,7 @@ from lsd_core.tyre import (
     relaxed_slip_rate,
     slip_quantities,
 )
-from pipeline.job.build import compose_inputs
+from pipeline.build import compose_inputs
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@
 
 run_id = sha256 over the resolved physics groups (vehicle, tyre with the sha256 of its .tir
 file, diff, manoeuvre, driver, solver; not Hydra's paths or the launcher) and over the source
-of ``lsd_core`` and of ``pipeline/job/build.py`` (which maps the config to it). Same config and
+of ``lsd_core`` and of ``pipeline/build.py`` (which maps the config to it). Same config and
 same code give the same id; any change to either gives a new one.
 """
 
@@ -19,13 +19,13 @@ from typing import Any
 from omegaconf import DictConfig
 
 from lsd_core.compiled import source_digest
-from pipeline.job import build
+from pipeline import build
 from pipeline.job.storage import RUN_ID_LENGTH, sha256_file
 
 
 @lru_cache(maxsize=1)
 def code_digest() -> str:
-    """sha256 of the simulation code: every lsd_core module and pipeline/job/build.py."""
+    """sha256 of the simulation code: every lsd_core module and pipeline/build.py."""
     digest = hashlib.sha256(source_digest().encode())
     digest.update(Path(build.__file__).read_bytes())
     return digest.hexdigest()

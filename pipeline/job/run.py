@@ -5,10 +5,15 @@ Imports lsd_core and :mod:`pipeline.job` only (as every module of this package).
 
 from __future__ import annotations
 
+import fcntl
 import logging
 import platform
 import socket
 import subprocess
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from datetime import UTC, datetime
 from functools import lru_cache
 from importlib import metadata
@@ -19,8 +24,10 @@ from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
 from lsd_core import ParameterError, TirFileError
+from lsd_core.compiled import cache_dir
+from lsd_core.simulate import loop_compiled
+from pipeline.build import build_inputs
 from pipeline.job import storage
-from pipeline.job.build import build_inputs
 from pipeline.job.identity import code_digest, run_id
 
 log = logging.getLogger("lsd_study")
@@ -51,6 +58,60 @@ def environment() -> dict[str, Any]:
     }
 
 
+#: Seconds between the lines that say a compile is still going (or still awaited).
+HEARTBEAT_S = 10.0
+
+
+@contextmanager
+def heartbeat(what: str) -> Iterator[None]:
+    """A log line every :data:`HEARTBEAT_S` while the body runs: ``<what> (<n> s)``."""
+    stop, started = threading.Event(), time.monotonic()
+
+    def beat() -> None:
+        while not stop.wait(HEARTBEAT_S):
+            log.info("%s (%.0f s)", what, time.monotonic() - started)
+
+    thread = threading.Thread(target=beat, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+
+
+@contextmanager
+def compiled_once() -> Iterator[None]:
+    """Around a simulation: nothing if its compiled loop is ready (:func:`loop_compiled`);
+    else one process on this machine compiles it, announced and with a line every
+    :data:`HEARTBEAT_S`, while any other waits for it under a lock in numba's cache folder
+    and then loads it (so parallel sweeps and workers compile it once, not each)."""
+    if loop_compiled():
+        yield
+        return
+    lock_path = cache_dir() / "compile.lock"
+    try:
+        lock_path.parent.mkdir(parents=True, exist_ok=True)
+        lock = lock_path.open("a")
+    except OSError:  # an unwritable cache: numba compiles without caching, unannounced
+        yield
+        return
+    with lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            log.info("another process is compiling the simulation; waiting for it")
+            with heartbeat("still waiting for the compile"):
+                fcntl.flock(lock, fcntl.LOCK_EX)
+        if not loop_compiled():
+            log.info("compiling the simulation: the first run of this code on this machine, "
+                     "one to two minutes; later runs load it in about a second")
+            with heartbeat("still compiling the simulation"):
+                yield
+            return
+    yield
+
+
 def stored_run(physics: dict[str, Any], store: Path, force: bool = False
                ) -> tuple[str, dict[str, Any], bool]:
     """The run of a physics config from the store, simulated and stored first unless it is
@@ -66,7 +127,8 @@ def stored_run(physics: dict[str, Any], store: Path, force: bool = False
         if run_dir.exists():
             log.info("replacing stored run %s (%s)", rid, "force" if force else "corrupt")
             storage.discard_run(store, rid)
-        result = inputs.simulate()
+        with compiled_once():
+            result = inputs.simulate()
         storage.store_run(store, rid, result, physics, {
             **environment(), "started_utc": datetime.now(UTC).isoformat()})
         stored = storage.result_row(result)  # what was stored, without reading it back

@@ -18,8 +18,8 @@ import textwrap
 
 from omegaconf import DictConfig, OmegaConf
 
-from pipeline.job.build import CONF_DIR
-from pipeline.job.schema import SCHEMAS
+from pipeline.build import CONF_DIR
+from pipeline.schema import SCHEMAS
 
 #: conf/ folders that are not groups a user picks an option from.
 INTERNAL = ("schema", "hydra", "experiment")

@@ -23,8 +23,8 @@ from hydra.types import RunMode
 from hydra.utils import to_absolute_path
 from omegaconf import DictConfig, OmegaConf
 
+from pipeline.build import PHYSICS_GROUPS
 from pipeline.job import aggregate, storage
-from pipeline.job.build import PHYSICS_GROUPS
 from pipeline.job.identity import physics_config
 from pipeline.job.run import INPUT_ERRORS, stored_run
 from pipeline.job.storage import SUMMARY

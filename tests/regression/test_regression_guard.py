@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.job.build import compose_inputs
+from pipeline.build import compose_inputs
 
 #: (diff, speed) -> (manoeuvre time s, peak lateral acceleration m/s^2) of the defaults
 CORNER = {("open", 27.5): (7.2530, 15.424), ("locked", 27.5): (7.2217, 15.785),

@@ -7,7 +7,7 @@ Hydra's own message. Range checks stay in lsd_core, where the parameters enter.
 - ``vehicle``, ``driver``, ``solver``: every field required (the YAML documents every value).
 - ``diff``: ``kind`` plus every field of every registered model's parameter groups, optional:
   an option sets the fields of its kind (``vcp`` both plate and viscous coupling), and
-  ``pipeline.job.build`` rejects a field that its kind does not use.
+  ``pipeline.build`` rejects a field that its kind does not use.
 - ``manoeuvre``: ``kind`` plus every registered manoeuvre's fields, optional, likewise.
 - ``tyre``: the .tir file and its scaling-factor overrides.
 """

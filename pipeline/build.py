@@ -23,9 +23,9 @@ from lsd_core.manoeuvre import Manoeuvre
 from lsd_core.manoeuvres import MANOEUVRES
 from lsd_core.simulate import SimulationResult, SolverParams, simulate
 from lsd_core.vehicle import VehicleParams
-from pipeline.job import schema
+from pipeline import schema
 
-CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 #: The groups whose values define a run's physics (and so its run id).
 PHYSICS_GROUPS = ("vehicle", "tyre", "diff", "manoeuvre", "driver", "solver")
 
