@@ -65,7 +65,9 @@ test: $(STAMP)  ## lint, then the whole test suite
 # JupyterLab on the analysis notebook (it finds the project and its outputs wherever it runs)
 notebook: $(STAMP)  ## open notebooks/analysis.ipynb in JupyterLab
 	$(BIN)/python -m pip install --quiet -e '.[notebook]'
-	$(BIN)/jupyter lab notebooks/analysis.ipynb
+	@echo "JupyterLab serves on this machine (port 8888 unless taken: see its URL below)."
+	@echo "From another machine: ssh -N -L 8888:localhost:8888 $$(hostname), then open the URL."
+	$(BIN)/jupyter lab --no-browser notebooks/analysis.ipynb
 
 clean:
 	rm -rf $(VENV) outputs/*/

@@ -127,6 +127,23 @@ def channels_figure(study: Study, jobs: list[int], channels: tuple[str, ...],
     return fig
 
 
+def one_change_pair(runs: pd.DataFrame) -> tuple[int, int] | None:
+    """Two finished jobs that differ in one swept parameter only, the differential first if
+    it was swept (same manoeuvre, speed and the rest): the first such pair in job order;
+    None if there is none."""
+    ok = runs[runs["status"] == Status.OK]
+    parameters = swept(ok)
+    for changed in parameters:
+        same = [p for p in parameters if p != changed]
+        for _, group in (ok.groupby(same, dropna=False, sort=False) if same
+                         else [(None, ok)]):
+            if group[changed].nunique(dropna=False) > 1:
+                first = group.iloc[0]
+                other = group[group[changed] != first[changed]].iloc[0]
+                return int(first["job"]), int(other["job"])
+    return None
+
+
 def run_of(study: Study, job: int) -> pd.Series:
     """The job row of job number ``job`` that finished (KeyError naming the jobs that did)."""
     ok = study.runs[study.runs["status"] == Status.OK]

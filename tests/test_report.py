@@ -19,6 +19,7 @@ import pyarrow.parquet as pq
 import pytest
 from nbclient import NotebookClient
 
+from pipeline import explore
 from pipeline.build import compose_inputs
 from pipeline.job import storage
 from pipeline.report import kit, paper, standard
@@ -271,14 +272,25 @@ def test_report_on_a_users_sweep_explains_itself_and_stands_alone(preload, tmp_p
         assert not re.search(r"-0\.0+(?![0-9])", text)  # a zero printed as -0.00
 
 
+def test_the_notebooks_default_pair_differs_in_one_thing():
+    """Two runs differing in the differential only where it was swept; else in the one
+    parameter that differs; None when no two runs differ in one thing alone."""
+    runs = pd.DataFrame({"job": range(4), "status": "ok", "manoeuvre": "corner",
+                         "diff": ["open", "open", "vcp", "vcp"],
+                         "manoeuvre.speed_mps": [15.0, 28.0, 15.0, 28.0]})
+    assert explore.one_change_pair(runs) == (0, 2)
+    assert explore.one_change_pair(runs[runs["diff"] == "vcp"]) == (2, 3)
+    assert explore.one_change_pair(runs.iloc[[0, 3]]) is None  # both differ
+    assert explore.one_change_pair(runs.assign(status=["ok", "failed", "failed", "ok"])) \
+        is None
+
+
 def test_numbers_never_print_as_negative_zero():
     assert kit.fmt(-0.0001, 3) == "0.000" and kit.fmt(-0.0001, 3, sign=True) == "+0.000"
     assert kit.fmt(-0.0006, 3) == "-0.001" and kit.fmt(float("nan"), 2) == "-"
 
 
 def test_sweep_paths_are_found_from_the_project_folder(tmp_path, monkeypatch):
-    from pipeline import explore
-
     (tmp_path / "outputs" / "s").mkdir(parents=True)
     monkeypatch.chdir(tmp_path / "outputs")
     assert explore.sweep_dir("s", tmp_path) == tmp_path / "outputs" / "s"  # as given
