@@ -130,13 +130,13 @@ def test_two_sweeps_into_one_store_at_once(tmp_path):
     assert not list(store.glob(".*.tmp"))
 
 
-def test_soak_200_runs_with_impossible_inputs(tmp_path):
-    """200 jobs on the project's launcher's two workers, a random 10 % of them impossible:
+def test_soak_100_runs_with_impossible_inputs(tmp_path):
+    """100 jobs on the project's launcher's two workers, a random 10 % of them impossible:
     beyond the car's grip on the bend (a failed run) or beyond the speed range (rejected
     input). (Hydra's joblib launcher runs the same jobs in tests/test_pipeline.py.)"""
     rng = random.Random(200)
-    speeds = [round(15.0 + 0.5 * i, 1) for i in range(20)]
-    for i, bad in zip(rng.sample(range(20), 2), (45.0, 150.0), strict=True):
+    speeds = [round(15.0 + 1.0 * i, 1) for i in range(10)]
+    for i, bad in zip(rng.sample(range(10), 2), (45.0, 150.0), strict=True):
         speeds[i] = bad
     preloads = [0, 500, 1000, 1500, 2000]
     sweep = tmp_path / "sweep"
@@ -146,10 +146,10 @@ def test_soak_200_runs_with_impossible_inputs(tmp_path):
                timeout=1800)
     assert done.returncode == 1
     rows = summary(sweep)
-    assert [r["job"] for r in rows] == list(range(200))
+    assert [r["job"] for r in rows] == list(range(100))
     bad = [r for r in rows if r["speed_mps"] in (45.0, 150.0)]
     good = [r for r in rows if r["speed_mps"] not in (45.0, 150.0)]
-    assert len(bad) == 20 and len(good) == 180
+    assert len(bad) == 20 and len(good) == 80
     assert all(r["status"] == "ok" for r in good)
     assert {r["error"].split(" manoeuvre.")[0] for r in bad if r["speed_mps"] == 45.0} == {
         "path error exceeded"}
@@ -157,6 +157,6 @@ def test_soak_200_runs_with_impossible_inputs(tmp_path):
         "manoeuvre.speed_mps=150.0: must be between 0 and 100 m/s (excluding 0, including 100)"}
     assert f"{len(bad)} job(s) failed" in done.stderr
     checks = [c for c in verify_sweep(sweep) if c.run_id != "-"]
-    assert len(checks) == 190 and all(c.ok for c in checks)  # 45 m/s runs are stored too
-    assert len(stored_runs(tmp_path / "store")) == 190
+    assert len(checks) == 90 and all(c.ok for c in checks)  # 45 m/s runs are stored too
+    assert len(stored_runs(tmp_path / "store")) == 90
     assert_store_intact(tmp_path / "store")

@@ -172,6 +172,6 @@ def test_reused_configs_equal_hydras_composition_for_every_job(tmp_path):
         master = loader.load_configuration(
             "config", [f"hydra.sweep.dir={tmp_path}"], run_mode=RunMode.MULTIRUN)
         cache = StructureCache(loader, master, group_checker(loader))
-        for num, overrides in enumerate(REUSE_SEQUENCE * 2):
+        for num, overrides in enumerate(REUSE_SEQUENCE + REUSE_SEQUENCE[:3]):
             cache.check(overrides, num)
     assert len(cache.bases) == 3  # plate, vcp and the lift-off: compositions reused

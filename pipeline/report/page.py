@@ -98,6 +98,8 @@ def _setup_parts(study: Study) -> list[str]:
 
 
 def _value_text(value: Any) -> str:
+    if value in ({}, []):
+        return "none"  # e.g. no transient tyre settings: steady-state slip
     if isinstance(value, dict):
         return ", ".join(f"{k}={_value_text(v)}" for k, v in value.items())
     if isinstance(value, list):

@@ -121,7 +121,7 @@ def fig_vc(study: Study, out: Path) -> list[Path]:
 def fig_vcp(study: Study, out: Path) -> list[Path]:
     """Fig. 4b: normalised VCP locking torque against omega_d at several input torques."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(10, 4), constrained_layout=True)  # the others' width
     table = study.characteristics.get(storage.LOCKING)
     if table is None:
         _missing(ax, ["characteristics"], study, "Fig. 4")
