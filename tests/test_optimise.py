@@ -9,8 +9,10 @@ import subprocess
 import sys
 import time
 
+import optuna
 import pandas as pd
 import pyarrow.parquet as pq
+import pytest
 from helpers import ROOT, run, summary
 
 #: One manoeuvre and one objective: the corner time at 28 m/s against the drive ramp angle.
@@ -92,8 +94,6 @@ def test_same_seed_same_trials_and_a_rerun_continues_without_repeating(tmp_path)
 
 def _study_trials(sweep):
     """(complete, running) trials of the study an optimisation is writing."""
-    import optuna
-
     if not (sweep / "optuna.db").exists():
         return [], []
     try:
@@ -109,12 +109,12 @@ def _study_trials(sweep):
 def test_a_killed_optimisation_continues_to_n_trials_without_repeating(tmp_path):
     """SIGKILL while a batch runs (after two trials finished); the rerun keeps the finished
     trials, asks the interrupted setups again and completes n_trials."""
-    sweep = tmp_path / "killed"
+    sweep, stderr = tmp_path / "killed", tmp_path / "optimise.stderr"
     args = [*CORNER_ONLY, "hydra.sweeper.n_trials=8", "hydra.sweeper.n_jobs=2",
             f"hydra.sweep.dir={sweep}"]
     proc = subprocess.Popen([sys.executable, "-m", "pipeline.optimise", "-m", *args,
                              f"store_dir={tmp_path / 'store'}"], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            stdout=subprocess.DEVNULL, stderr=stderr.open("w"),
                             start_new_session=True)
     deadline = time.monotonic() + 600
     while time.monotonic() < deadline and proc.poll() is None:
@@ -122,6 +122,9 @@ def test_a_killed_optimisation_continues_to_n_trials_without_repeating(tmp_path)
         if len(complete) >= 2 and running:
             break
         time.sleep(0.02)
+    if proc.poll() is not None:
+        pytest.fail(f"the optimisation ended (exit {proc.returncode}, {len(complete)} trials "
+                    f"seen complete) before it could be killed: {stderr.read_text()[-2000:]}")
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert len(complete) >= 2 and running, "the optimisation ended before it could be killed"

@@ -66,28 +66,36 @@ def test_report_writes_everything_and_is_byte_identical(study):
         assert a.read_bytes() == b.read_bytes(), a.name
 
 
-def test_each_stored_file_is_read_and_hashed_once(study, tmp_path, monkeypatch):
-    """A report reads each run's provenance once and hashes each of its files once (the
-    liftoff section's second response time reads its configs from the study)."""
+@pytest.fixture(scope="module")
+def report(study):
+    """The study's report, written once (its figures drawn in this process), with each
+    file's hashes and each run folder's provenance reads counted: (folder, hashed, read)."""
     hashed, provenances = Counter(), Counter()
     sha256_file, read_provenance = storage.sha256_file, storage.read_provenance
-    monkeypatch.setattr(storage, "sha256_file",
-                        lambda path: hashed.update([str(path)]) or sha256_file(path))
-    monkeypatch.setattr(storage, "read_provenance",
-                        lambda run: provenances.update([str(run)]) or read_provenance(run))
-    write_report(dirs(study), tmp_path / "report", figure_workers=1)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(storage, "sha256_file",
+                      lambda path: hashed.update([str(path)]) or sha256_file(path))
+        patch.setattr(storage, "read_provenance",
+                      lambda run: provenances.update([str(run)]) or read_provenance(run))
+        write_report(dirs(study), study / "report", figure_workers=1)
+    return study / "report", hashed, provenances
+
+
+def test_each_stored_file_is_read_and_hashed_once(report):
+    """A report reads each run's provenance once and hashes each of its files once (the
+    liftoff section's second response time reads its configs from the study)."""
+    _, hashed, provenances = report
     series = [p for p in hashed if p.endswith(storage.TIMESERIES)]
     assert len(series) == 6 and set(hashed.values()) == {1}
     assert len(provenances) == 7 and set(provenances.values()) == {1}  # 6 runs + the
     # characteristics
 
 
-def test_the_page_leads_with_the_result_from_the_stored_numbers(study, tmp_path):
+def test_the_page_leads_with_the_result_from_the_stored_numbers(study, report):
     """The first section states what was compared and the finding, with numbers computed
     from the stored runs (here open against VCP at 27.5 m/s: one of them slowest by the
     difference of their stored times); the car's parameters come after the figures."""
-    write_report(dirs(study), tmp_path / "report", figure_workers=1)
-    page = html.unescape((tmp_path / "report" / "report.html").read_text())
+    page = html.unescape((report[0] / "report.html").read_text())
     runs = pq.read_table(study / "corner" / "summary.parquet").to_pandas()
     fast = runs[runs["speed_mps"] == 27.5].set_index("diff")["manoeuvre_time_s"]
     slow, quick = fast.idxmax(), fast.idxmin()
@@ -103,9 +111,8 @@ def test_the_page_leads_with_the_result_from_the_stored_numbers(study, tmp_path)
     assert f"lie within {slow15.max() - slow15.min():.3f} s of each other" in first
 
 
-def test_tables_hold_the_stored_numbers_exactly(study):
-    out = study / "report_tables"
-    write_report(dirs(study), out)
+def test_tables_hold_the_stored_numbers_exactly(study, report):
+    out = report[0]
     table = pd.read_csv(out / "table1.csv")
     runs = pq.read_table(study / "corner" / "summary.parquet").to_pandas()
     for _, run in runs.iterrows():
@@ -398,15 +405,14 @@ def chromium(*args: str) -> subprocess.CompletedProcess:
                           timeout=120, check=True)
 
 
-def test_the_report_page_in_a_browser(study):
+def test_the_report_page_in_a_browser(report):
     """The page in headless Chromium: no script or console error, every figure decodes, every
     contents link lands on its section; and a screenshot of its first screen (1280 x 900) in
     outputs/browser/ for a person to look at."""
     if shutil.which("chromium") is None:
         pytest.skip("no chromium on this machine: the report's browser test needs Debian's "
                     "chromium package (.ci/run installs it)")
-    out = study / "report_browser"
-    write_report(dirs(study), out)
+    out = report[0]
     page = (out / "report.html").read_text()
     checked = out / "report_checked.html"
     checked.write_text(page.replace("<head>", "<head>" + BROWSER_CHECK, 1))
