@@ -21,11 +21,11 @@ SWEEP_ARGS ?=
 
 # The paper study: differential characteristics, Table 1's 15 corner runs and the 5 skid pan
 # runs, three independent steps run at once (their single-threaded start-ups overlap on the
-# cores; their lines shown as they come), then the report from what is stored. A run that
-# fails (e.g. a speed the car cannot hold) is a result: it is listed and the study goes on
-# ("-"), and the report marks the gap.
+# cores; their lines shown as they come, not held to each step's end), then the report from
+# what is stored. A run that fails (e.g. a speed the car cannot hold) is a result: it is
+# listed and the study goes on ("-"), and the report marks the gap.
 run: $(STAMP)  ## the main job: the paper study and its report
-	$(MAKE) --no-print-directory --output-sync=line -j3 paper-characteristics paper-table1 \
+	$(MAKE) --no-print-directory -j3 paper-characteristics paper-table1 \
 		paper-skidpan
 	$(BIN)/python -m pipeline.report $(STUDY)/characteristics $(STUDY)/table1 \
 		$(STUDY)/skidpan --out $(STUDY)/report
