@@ -12,7 +12,7 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,parallel]'
+	$(BIN)/python -m pip install -e '.[test,parallel]'  # its progress shown: a minute or two
 	touch $(STAMP)
 
 STUDY ?= outputs/paper

@@ -74,3 +74,7 @@ def test_the_quoted_run_counts_are_the_presets():
         assert f"{words}, {sweep_lengths(preset)['diff']} diffs" in README
     # the chunked example: 100 preloads at 50 jobs per array task
     assert len(range(0, 5000, 50)) // 50 == 2 and "# 2 array tasks" in README
+
+
+def test_the_readme_is_a_front_page():
+    assert len(README.splitlines()) <= 150

@@ -123,7 +123,7 @@ class LiftoffManoeuvre(Manoeuvre):
         Measure("liftoff_gear", "", "gear (clause 8.2)"),
         Measure("liftoff_engine_speed_radps", "rad/s", "engine speed at t0"),
         Measure("liftoff_mean_deceleration_mps2", "m/s^2", "B.1 mean deceleration t0..tn"),
-        Measure("liftoff_max_sideslip_rad", "rad", "B.2 max sideslip over the observation"),
+        Measure("liftoff_max_sideslip_rad", "rad", "B.2 max sideslip, observation period"),
         Measure("liftoff_max_sideslip_change_rad", "rad", "B.3 max sideslip - initial"),
         Measure("liftoff_sideslip_change_rad", "rad", "B.4 sideslip change at tn"),
         Measure("liftoff_path_radius_ratio", "", "B.5 path radius ratio R_tn / R_0"),

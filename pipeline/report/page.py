@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import html
+import logging
 import math
 import multiprocessing
 import os
@@ -42,6 +43,9 @@ from pipeline.report.paper import (
 )
 from pipeline.report.sweeps import PRESENTED, swept_figure, swept_section
 from pipeline.results import Study, load_study, swept
+
+#: Progress of a report (shown by its command line; silent where no handler is configured).
+log = logging.getLogger("lsd_study.report")
 
 
 def _about_parts(study: Study) -> list[str]:
@@ -237,9 +241,11 @@ def write_report(dirs: list[Path], out: Path, svg: bool = False,
     others = {f"swept_{k}": (str(sweep), runs) for k, (sweep, runs) in enumerate(by_sweep)
               if set(swept(runs)) - set(PRESENTED) or set(runs["manoeuvre"]) - sectioned}
     # a sweep's figure first: with many swept values it takes longer than the paper's nine
-    written = draw_figures(study, out, tuple(
-        Figure(swept_figure, (runs, name)) for name, (_, runs) in others.items())
-        + (PAPER_FIGURES if paper else ()), figure_workers)
+    figures = tuple(Figure(swept_figure, (runs, name)) for name, (_, runs) in others.items()) \
+        + (PAPER_FIGURES if paper else ())
+    log.info("report: %d runs read; drawing %d figures", len(study.runs), len(figures))
+    written = draw_figures(study, out, figures, figure_workers)
+    log.info("report: figures drawn; writing the tables, sections and page")
     tables: dict[str, pd.DataFrame] = {}
     if paper:
         tables = write_tables(study, out)
@@ -267,6 +273,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--svg", action="store_true", help="each figure as SVG too")
     args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
     warnings.simplefilter("always")
     warnings.formatwarning = lambda message, *a, **k: f"warning: {message}\n"
     for path in write_report(args.dirs, args.out, args.svg):
