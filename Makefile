@@ -60,7 +60,7 @@ verify: $(STAMP)  ## re-simulate the stored paper study and compare it bit for b
 
 test: $(STAMP)  ## lint, then the whole test suite
 	$(BIN)/python -m ruff check .
-	$(BIN)/python -m pytest -q -n auto --dist loadfile
+	$(BIN)/python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder
 
 # JupyterLab on the analysis notebook (it finds the project and its outputs wherever it runs)
 notebook: $(STAMP)  ## open notebooks/analysis.ipynb in JupyterLab
