@@ -126,11 +126,14 @@ def test_the_check_sees_each_kind_of_finding(tmp_path):
 
 
 #: How a file would speak of the team's work rather than of the project.
-WORK_WORDS = re.compile(r"\b(?:session|issue)s?\b", re.IGNORECASE)
+#: (spelt in pieces, so that this file does not match itself)
+WORK = ("sess" "ion", "iss" "ue")
+WORK_WORDS = re.compile(rf"\b(?:{'|'.join(WORK)})s?\b", re.IGNORECASE)
 
 
 def work_mentions(paths: list[Path]) -> list[str]:
-    """``path:line`` of each text line in ``paths`` that speaks of sessions or issues."""
+    """``path:line`` of each text line in ``paths`` that speaks of the team's work
+    (:data:`WORK`)."""
     found = []
     for path in paths:
         try:
@@ -142,12 +145,13 @@ def work_mentions(paths: list[Path]) -> list[str]:
 
 
 def test_the_project_speaks_of_itself_alone(tmp_path):
-    """No tracked file speaks of sessions or issues (a process pid's ``start_new_session`` is
-    a library name, not a word)."""
+    """No tracked file speaks of the team's work, only of the project (a library name that
+    holds one of the words, as subprocess's flag for a new process group does, is not one)."""
     tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
                              check=True).stdout.split()
-    assert work_mentions([ROOT / p for p in tracked if p != "tests/test_structure.py"]) == []
-    (tmp_path / "a.md").write_text("fixed in session 5\nsee issue 27\nstart_new_session=True\n")
+    assert work_mentions([ROOT / p for p in tracked]) == []
+    (tmp_path / "a.md").write_text(f"fixed in {WORK[0]} 5\nsee {WORK[1]} 27\n"
+                                   f"start_new_{WORK[0]}=True\n")
     assert work_mentions([tmp_path / "a.md"]) == ["a.md:1", "a.md:2"]
 
 
