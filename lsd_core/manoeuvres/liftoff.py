@@ -122,14 +122,17 @@ class LiftoffManoeuvre(Manoeuvre):
                 "initial lateral acceleration a_Y,0"),
         Measure("liftoff_gear", "", "gear (clause 8.2)"),
         Measure("liftoff_engine_speed_radps", "rad/s", "engine speed at t0"),
-        Measure("liftoff_mean_deceleration_mps2", "m/s^2", "B.1 mean deceleration t0..tn"),
-        Measure("liftoff_max_sideslip_rad", "rad", "B.2 max sideslip, observation period"),
-        Measure("liftoff_max_sideslip_change_rad", "rad", "B.3 max sideslip - initial"),
-        Measure("liftoff_sideslip_change_rad", "rad", "B.4 sideslip change at tn"),
-        Measure("liftoff_path_radius_ratio", "", "B.5 path radius ratio R_tn / R_0"),
-        Measure("liftoff_yaw_angle_difference_rad", "rad", "B.6 yaw angle - reference"),
-        Measure("liftoff_yaw_velocity_ratio", "", "B.7 yaw velocity / reference"),
-        Measure("liftoff_path_deviation_m", "m", "path deviation at tn (> 0 outwards)"))
+        # Annex B's values, in PowerOffReaction's order (its fields name them)
+        *(Measure(f"liftoff_{name}", unit, text) for name, (unit, text) in zip(
+            PowerOffReaction._fields, (
+                ("m/s^2", "B.1 mean deceleration t0..tn"),
+                ("rad", "B.2 max sideslip, observation period"),
+                ("rad", "B.3 max sideslip - initial"),
+                ("rad", "B.4 sideslip change at tn"),
+                ("", "B.5 path radius ratio R_tn / R_0"),
+                ("rad", "B.6 yaw angle - reference"),
+                ("", "B.7 yaw velocity / reference"),
+                ("m", "path deviation at tn (> 0 outwards)")), strict=True)))
 
     def __post_init__(self) -> None:
         # upper bounds: test-track sizes and durations, and beyond any car's steady limit

@@ -82,12 +82,11 @@ class SteadyCircleManoeuvre(SkidpanManoeuvre):
     description: ClassVar[str] = (
         "steady-state circular driving (ISO 4138): a slow speed ramp on a 40 m circle, the "
         "understeer gradient from the steer")
-    measured: ClassVar[tuple[Measure, ...]] = (
-        Measure("understeer_gradient_degpg", "deg/g", "understeer gradient K"),
-        Measure("sideslip_gradient_degpg", "deg/g", "sideslip gradient"),
-        Measure("roll_gradient_degpg", "deg/g", "roll gradient"),
-        Measure("characteristic_speed_mps", "m/s", "characteristic speed (K > 0)"),
-        Measure("critical_speed_mps", "m/s", "critical speed (K < 0)"))
+    measured: ClassVar[tuple[Measure, ...]] = tuple(  # SteadyStateGradients' fields name them
+        Measure(name, unit, text) for name, (unit, text) in zip(SteadyStateGradients._fields, (
+            ("deg/g", "understeer gradient K"), ("deg/g", "sideslip gradient"),
+            ("deg/g", "roll gradient"), ("m/s", "characteristic speed (K > 0)"),
+            ("m/s", "critical speed (K < 0)")), strict=True))
 
     def __post_init__(self) -> None:
         super().__post_init__()

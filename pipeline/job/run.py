@@ -1,6 +1,7 @@
 """Run or reuse one simulation in the store: the run's provenance and the store's copy.
 
-Imports lsd_core and :mod:`pipeline.job` only (as every module of this package).
+Imports lsd_core, the config layer (:mod:`pipeline.build`) and :mod:`pipeline.job`, as every
+module of this package may.
 """
 
 from __future__ import annotations
