@@ -42,6 +42,8 @@ CHANNELS: tuple[Channel, ...] = (
     Channel("diff_yaw_moment_nm", "N m"), Channel("total_yaw_moment_nm", "N m"),
     *_per_wheel("fx_peak_{}_n", "N"), *_per_wheel("fy_peak_{}_n", "N"),
     *_per_wheel("tyre_work_{}_j", "J"),
+    Channel("engine_work_j", "J"), Channel("driveline_loss_j", "J"), Channel("drag_work_j", "J"),
+    Channel("rolling_work_j", "J"),
 )
 NAMES = tuple(c.name for c in CHANNELS)
 N_CHANNELS = len(CHANNELS)
@@ -63,3 +65,5 @@ _INDEX = {name: k for k, name in enumerate(NAMES)}
  C_TYRE_WORK) = (_INDEX[n] for n in (
     "wheel_speed_fl_radps", "slip_ratio_fl", "slip_angle_fl_rad", "fx_fl_n", "fy_fl_n",
     "fz_fl_n", "fx_peak_fl_n", "fy_peak_fl_n", "tyre_work_fl_j"))
+#: The energy account's four channels, in the order of their states (engine_work_j first).
+C_ENERGY = _INDEX["engine_work_j"]

@@ -38,9 +38,9 @@ target afterwards.
 Brakes, where the manoeuvre lets the driver brake to its target (the paper's driver only
 drives): the same PI's demand below zero is the brake pedal, within [0, 1], and the pedal is
 scaled by a second slip saturation on the largest braking slip, -kappa / kappa_peak, of the
-tyres that carry their share of their axle's load (``simulate.JUDGED_LOAD_SHARE``; the
-throttle's integral rate, its own proportional gain; in a turn the inner wheels, with the same
-brake torque on less load, may lock), so a driver at the limit
+tyres that carry their share of their axle's load (``JUDGED_LOAD_SHARE``; the
+throttle's integral rate, its own proportional gain; in a turn the inner front, with the
+same brake torque on less load, reaches its peak first), so a driver at the limit
 holds the tyres near their peak braking slip instead of locking them (a racing driver's
 threshold braking); ``brake_slip_saturation`` false turns it off, leaving the wheels free to
 lock as a car without ABS does under a full pedal.
@@ -65,8 +65,14 @@ from lsd_core.vehicle import (
     aero_drag_n,
     case_torque_nm,
     engine_torque_nm,
+    equivalent_mass_kg,
     rolling_resistance_force_n,
 )
+
+#: The brake slip saturation judges a wheel carrying at least this share of its axle's mean
+#: load: in a turn under braking this car's inner front carries a quarter to a half of it and
+#: is judged (a racing driver does not lock it), an inner rear in the air is not.
+JUDGED_LOAD_SHARE = 0.25
 
 
 class DriverGains(NamedTuple):
@@ -227,7 +233,8 @@ def pedal_feedforward(car: VehicleConstants, speed_mps: float, overall_ratio: fl
                       acceleration_mps2: float) -> float:
     """The pedal that gives ``acceleration_mps2`` straight at this speed in the engaged gear:
     > 0 throttle, < 0 brake (-1: full pedal), within [-1, 1], from the longitudinal balance
-    m a = F_engine - F_drag - C_rr m g - F_brake (Gillespie, Ch. 2): the throttle between the
+    m_eq a = F_engine - F_drag - C_rr m g - F_brake (Gillespie, Ch. 2; m_eq the
+    :func:`~lsd_core.vehicle.equivalent_mass_kg` in the gear engaged): the throttle between the
     engine's coast and full-load force at the wheels, the brakes below the coast force, their
     full-pedal force 2 (T_front + T_rear) / R. 0 in neutral (a shift under way)."""
     if overall_ratio == 0.0:
@@ -236,7 +243,8 @@ def pedal_feedforward(car: VehicleConstants, speed_mps: float, overall_ratio: fl
     engine_radps = overall_ratio * speed_mps / radius
     full = case_torque_nm(car, overall_ratio, engine_torque_nm(car, engine_radps, 1.0)) / radius
     coast = case_torque_nm(car, overall_ratio, engine_torque_nm(car, engine_radps, 0.0)) / radius
-    need = (car.mass_kg * acceleration_mps2 + aero_drag_n(car, speed_mps)
+    need = (equivalent_mass_kg(car, overall_ratio) * acceleration_mps2
+            + aero_drag_n(car, speed_mps)
             + rolling_resistance_force_n(car, car.mass_kg * GRAVITY_MPS2))
     if need >= coast:
         return min((need - coast) / (full - coast), 1.0)

@@ -59,7 +59,9 @@ class ManoeuvreModel(NamedTuple):
     manoeuvres only drive). A speed table (``speed_table_s_m``, ``speed_table_mps``: target
     speeds along the path) replaces the time rule where it has points: the target is the
     table's speed ``speed_preview_s`` of travel ahead of the car (a driver looks ahead to the
-    braking point). inf (0 for the end speed) where a rule does not apply. The
+    braking point). Track edges (``edge_table_s_m``, ``left_room_m``, ``right_room_m``: the
+    room from the path sideways to each edge along it) fail a run that takes an axle's two
+    wheels beyond the same edge. inf (0 for the end speed) where a rule does not apply. The
     lateral acceleration limit is reported by the tests that end at one (a finite
     ``end_path_error_m``).
     """
@@ -80,6 +82,9 @@ class ManoeuvreModel(NamedTuple):
     speed_table_s_m: np.ndarray = NO_TABLE
     speed_table_mps: np.ndarray = NO_TABLE
     speed_preview_s: float = 0.0
+    edge_table_s_m: np.ndarray = NO_TABLE
+    left_room_m: np.ndarray = NO_TABLE
+    right_room_m: np.ndarray = NO_TABLE
 
 
 @dataclass(frozen=True)
@@ -127,6 +132,10 @@ class Manoeuvre:
     def road_friction_scale(self) -> tuple[float, float, float, float]:
         """The road's friction under each wheel (FL FR RL RR) over the tyre file's."""
         return (1.0, 1.0, 1.0, 1.0)
+
+    def where(self, s_m: float) -> str:
+        """A distance along the path in this test's terms (an end reason's where)."""
+        return f"{s_m:,.0f} m along the path"
 
     def measures(self, channels: dict[str, np.ndarray]) -> dict[str, float]:
         """This test's own summary numbers (:class:`lsd_core.simulate.Summary` fields) from

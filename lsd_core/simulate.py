@@ -41,6 +41,7 @@ from lsd_core.channels import (
     C_BRAKE,
     C_BRAKE_WORK,
     C_DISTANCE,
+    C_ENERGY,
     C_ENGINE,
     C_FX,
     C_FX_PEAK,
@@ -86,6 +87,7 @@ from lsd_core.differential import (
     next_lock_mode,
 )
 from lsd_core.driver import (
+    JUDGED_LOAD_SHARE,
     DriverGains,
     DriverParams,
     front_slip_limited_steer_rad,
@@ -122,6 +124,7 @@ from lsd_core.vehicle import (
     A_TLOCK,
     A_TROAD,
     BRAKE_WORK,
+    ENGINE_WORK,
     N_AUX,
     N_STATE,
     PHI,
@@ -144,7 +147,7 @@ from lsd_core.vehicle import (
 
 # end reasons of the compiled loop
 RUNNING, FINISHED, LIMIT_PATH, LIMIT_SPEED, FAIL_PATH, FAIL_SPIN, FAIL_NAN, FAIL_TIME, \
-    FAIL_PATH_END, END_TIME, FAIL_TWO_WHEELS, STOPPED = range(12)
+    FAIL_PATH_END, END_TIME, FAIL_TWO_WHEELS, STOPPED, FAIL_TRACK = range(13)
 OK_ENDS = (FINISHED, LIMIT_PATH, LIMIT_SPEED, END_TIME, STOPPED)
 #: Why a run ended: a run that ended well (those of OK_ENDS) or a failure.
 REASONS = {
@@ -156,6 +159,7 @@ REASONS = {
     FAIL_PATH_END: "reached the end of the path",
     FAIL_TWO_WHEELS: "on two wheels (both axles' inner wheels off the ground)",
     STOPPED: "slowed below",
+    FAIL_TRACK: "left the track (an axle's two wheels beyond an edge)",
 }
 #: The manoeuvre key (and unit) whose limit an end reason is, where the manoeuvre has it.
 LIMIT_KEYS = {FAIL_PATH: ("max_path_error_m", "m"), FAIL_TIME: ("time_limit_s", "s"),
@@ -165,9 +169,6 @@ LIMIT_KEYS = {FAIL_PATH: ("max_path_error_m", "m"), FAIL_TIME: ("time_limit_s", 
 EV_LOCK, EV_UNLOCK, EV_GEAR = 1, 2, 3
 EVENT_NAMES = {EV_LOCK: "lock", EV_UNLOCK: "unlock", EV_GEAR: "gear"}
 SPIN_SIDESLIP_RAD = math.radians(30.0)
-#: The brake slip saturation judges a wheel carrying at least this share of its axle's mean
-#: load (straight, both; in a turn the inner front of this car carries about half of it).
-JUDGED_LOAD_SHARE = 0.75
 MAX_EVENTS = 1000
 
 
@@ -380,6 +381,7 @@ def _log_row(row, car: VehicleConstants, tyre, diff: DiffModel, state, aux,
         row[C_FX_PEAK + i] = road * mu_x * max(aux[A_FZ + i], 0.0)
         row[C_FY_PEAK + i] = road * mu_y * max(aux[A_FZ + i], 0.0)
         row[C_TYRE_WORK + i] = state[TW_FL + i]
+        row[C_ENERGY + i] = state[ENGINE_WORK + i]
     row[C_TD] = aux[A_TD]
     row[C_TLOCK] = abs(aux[A_TBIAS]) if diff.spool else aux[A_TLOCK]
     row[C_TBIAS] = aux[A_TBIAS]
@@ -433,6 +435,25 @@ def _table_target(man: ManoeuvreModel, s_m: float) -> tuple[float, float]:
     f = (s_m - table_s[k]) / (table_s[k + 1] - table_s[k])
     rate = (table_v[k + 1] ** 2 - table_v[k] ** 2) / (2.0 * (table_s[k + 1] - table_s[k]))
     return table_v[k] + f * (table_v[k + 1] - table_v[k]), rate
+
+
+@jit_inline
+def _off_track(man: ManoeuvreModel, car: VehicleConstants, s_m: float, e_m: float,
+               heading_error_rad: float) -> bool:
+    """Whether an axle's two wheels are beyond the same track edge: the axle's centre, at
+    e + x sin(psi - psi_path) from the path (x its distance ahead of the CG, e the CG's
+    lateral error, left positive), further than half its track beyond the edge's room there
+    (linear in the edge table; a motorsport track limit's all wheels beyond the line, per
+    axle)."""
+    left = np.interp(s_m, man.edge_table_s_m, man.left_room_m)
+    right = np.interp(s_m, man.edge_table_s_m, man.right_room_m)
+    lean = math.sin(heading_error_rad)
+    for arm, track in ((car.cg_to_front_m, car.track_front_m),
+                       (-car.cg_to_rear_m, car.track_rear_m)):
+        offset = e_m + arm * lean
+        if offset - 0.5 * track > left or -offset - 0.5 * track > right:
+            return True
+    return False
 
 
 @jit_inline
@@ -515,9 +536,9 @@ def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, st
                                               road * gains.slip_saturation_rate_per_s, dt_s)
     brake_saturation, brake_scale = memory.brake_saturation_integral, 1.0
     if task.brakes and gains.brake_slip_saturation:
-        # the wheels that carry their share of their axle's load: in a turn the inner one,
-        # with the same brake torque on less load, locks first and gives little (a driver
-        # without ABS brakes to the outer wheels' limit); straight, both wheels count
+        # the wheels that carry their share of their axle's load: in a turn the inner front,
+        # with the same brake torque on less load, reaches its peak first and sets the pedal
+        # (a racing driver does not lock it); a wheel in the air is not judged
         worst, braking = 0, 0.0
         for i in range(4):
             pair = aux[A_FZ + (i & 2)] + aux[A_FZ + (i & 2) + 1]
@@ -633,6 +654,9 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
                 max_error = max(max_error, abs(e))
                 if abs(e) > man.fail_path_error_m and t < man.release_time_s:
                     end = FAIL_PATH
+                elif man.edge_table_s_m.size > 0 and _off_track(man, car, s, e,
+                                                                state[PSI] - where[2]):
+                    end = FAIL_TRACK
                 elif target - math.hypot(state[VX], state[VY]) > man.speed_shortfall_mps:
                     end = LIMIT_SPEED
         if end == FINISHED:
@@ -669,7 +693,7 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
         _rk4_step(car, tyre, diff, state, commands, mode, dt, work)
         n_eval += 3
         s_prev, t_prev = s, t
-    return end, step, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay, max_error
+    return end, step, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay, max_error, s_prev
 
 
 # --------------------------------------------------------------------------------------------
@@ -733,14 +757,17 @@ def _start(car: VehicleConstants, tyre: MagicFormula, diff: DiffModel, driver: D
     return Start(state, gear, integral, error_integral)
 
 
-def end_reason(end: int, manoeuvre: Manoeuvre) -> str:
+def end_reason(end: int, manoeuvre: Manoeuvre, end_s_m: float = math.nan) -> str:
     """Why a run ended, with the limit it reached and the key that sets it (e.g. ``path error
     exceeded manoeuvre.max_path_error_m=5 m``, ``speed shortfall backstop reached
-    manoeuvre.speed_shortfall_mps=3 m/s``)."""
+    manoeuvre.speed_shortfall_mps=3 m/s``), and where on the path for leaving the track
+    (``end_s_m``, the path distance of the last step)."""
     reason = REASONS[end]
     key, unit = LIMIT_KEYS.get(end, ("", ""))
     if key and hasattr(manoeuvre, key):
         reason += f" manoeuvre.{key}={getattr(manoeuvre, key):g} {unit}"
+    if end == FAIL_TRACK:
+        reason += f" at {manoeuvre.where(end_s_m)}"
     return reason
 
 
@@ -772,7 +799,7 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
     out = Recorder(np.full((max_steps // solver.log_every + 2, N_CHANNELS), np.nan),
                    np.zeros((MAX_EVENTS, 3)))
     (end, steps, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay,
-     max_error) = _run(car, tyre.coefficients, diff_model, manoeuvre.path(), driver.gains(),
+     max_error, end_s) = _run(car, tyre.coefficients, diff_model, manoeuvre.path(), driver.gains(),
                        man, Stepping(solver.dt_s, solver.log_every, max_steps), start, out)
     wall = time.perf_counter() - wall
     ok = end in OK_ENDS
@@ -791,7 +818,7 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
     numbers = {name: value if name in produced else math.nan for name, value in numbers.items()}
     if ok:
         numbers.update(manoeuvre.measures(channels))
-    reason = end_reason(end, manoeuvre)
+    reason = end_reason(end, manoeuvre, end_s)
     summary = Summary(status="ok" if ok else "failed", error="" if ok else reason,
                       end_reason=reason,
                       sim_wall_time_s=wall, **numbers)

@@ -14,11 +14,20 @@ The envelope is this car's and this tyre's: the wheel loads of the car model
 transfer, an inner wheel's lift) at the steady roll angle, each tyre at its pure-slip peak
 friction at its load (:meth:`lsd_core.tyre.MagicFormula.peak_friction`) on its road. Cornering:
 each axle gives at most its two tyres' peak side force, and in a steady turn the front axle
-carries b/L of the car's side force and the rear a/L. Drive: the front (driven) tyres' peak
-drive force or the engine's full-load force in the best gear, whichever is less, less drag
-and rolling resistance. Braking: the brake force split as the car's brakes split their torque
-(its brake balance), so the axle that reaches its peak first sets the limit (no ABS), plus drag
-and rolling resistance.
+carries b/L of the car's side force and the rear a/L.
+
+Drive: the front (driven) tyres' peak drive force less drag and rolling resistance over the
+car's mass, or the engine's full-load force less them over the mass with the rotating parts in
+the best gear (wheels and engine, Gillespie's mass factor), whichever is less. Braking: the
+brake force split as the car's brakes split their torque (its brake balance), and on an axle
+equally between its two wheels (one brake pressure per axle, no ABS), plus drag and rolling
+resistance. In a turn each tyre keeps for braking what its axle's side force leaves it on its
+friction ellipse (each tyre of an axle at the same fraction of its peak side force), and the
+inner wheels, lighter, reach their peak first: the driver brakes to the peak of the first wheel
+that carries its share of its axle's load (``JUDGED_LOAD_SHARE``, the driver's threshold
+braking, :mod:`lsd_core.driver`), while a wheel lighter than that (an inner rear in the air)
+gives what it can. The braking limit is tabled against speed and the used fraction of the
+lateral limit (``LATERAL_FRACTIONS``).
 """
 
 from __future__ import annotations
@@ -28,25 +37,30 @@ from typing import NamedTuple
 
 import numpy as np
 
-from lsd_core.tyre import MagicFormula
+from lsd_core.compiled import jit
+from lsd_core.driver import JUDGED_LOAD_SHARE
+from lsd_core.tyre import MagicFormula, peak_friction_scalar
 from lsd_core.vehicle import (
     AXF,
     AYF,
     GRAVITY_MPS2,
     N_STATE,
     PHI,
-    PHID,
     VX,
     VehicleConstants,
     aero_drag_n,
+    case_torque_nm,
     engine_torque_nm,
+    equivalent_mass_kg,
     front_brake_share,
     rolling_resistance_force_n,
     static_loads_n,
-    steady_roll_angle_rad,
+    steady_roll_angle_or_nan,
     wheel_loads_n,
 )
 
+#: The braking envelope's grid of cornering: fractions of the lateral limit at each speed
+LATERAL_FRACTIONS = np.linspace(0.0, 1.0, 11)
 #: Bisections of each limit (the loads depend on the acceleration they allow): forty halve
 #: 49 m/s^2 to 5e-11 m/s^2.
 ITERATIONS = 40
@@ -54,8 +68,8 @@ ITERATIONS = 40
 
 class Envelope(NamedTuple):
     """The car's limits on a grid of speeds (m/s): the lateral acceleration of a steady turn,
-    the forward acceleration on full drive and the deceleration on full braking, straight
-    (m/s^2, each >= 0)."""
+    the forward acceleration on full drive, straight, and the deceleration on full braking at
+    each of ``LATERAL_FRACTIONS`` of the lateral limit (a row a speed; m/s^2, each >= 0)."""
 
     speed_mps: np.ndarray
     lateral_mps2: np.ndarray
@@ -68,30 +82,55 @@ class Envelope(NamedTuple):
     def drive_at(self, speed_mps, lateral_mps2):
         """Forward acceleration with ``lateral_mps2`` of cornering: the grip-limited part on
         the friction ellipse (Heilmeier et al. 2019, Eq. 3)."""
-        return np.interp(speed_mps, self.speed_mps, self.drive_mps2) * self._ellipse(
-            speed_mps, lateral_mps2)
+        used = np.abs(lateral_mps2) / self.lateral_at(speed_mps)
+        return np.interp(speed_mps, self.speed_mps, self.drive_mps2) * np.sqrt(
+            np.clip(1.0 - used * used, 0.0, 1.0))
 
     def brake_at(self, speed_mps, lateral_mps2):
-        return np.interp(speed_mps, self.speed_mps, self.brake_mps2) * self._ellipse(
-            speed_mps, lateral_mps2)
-
-    def _ellipse(self, speed_mps, lateral_mps2):
-        used = np.abs(lateral_mps2) / self.lateral_at(speed_mps)
-        return np.sqrt(np.clip(1.0 - used * used, 0.0, 1.0))
+        """Deceleration on full braking with ``lateral_mps2`` of cornering: the table
+        interpolated linearly in speed and in the used fraction of the lateral limit."""
+        speed = np.asarray(speed_mps, dtype=float)
+        used = np.clip(np.abs(lateral_mps2) / self.lateral_at(speed), 0.0, 1.0)
+        top = len(self.speed_mps) - 2
+        i = np.clip(np.searchsorted(self.speed_mps, speed) - 1, 0, top)
+        w = np.clip((speed - self.speed_mps[i]) / (self.speed_mps[i + 1] - self.speed_mps[i]),
+                    0.0, 1.0)
+        place = used * (len(LATERAL_FRACTIONS) - 1)
+        j = np.minimum(place.astype(int), len(LATERAL_FRACTIONS) - 2)
+        t = place - j
+        table = self.brake_mps2
+        at_speed = [table[i, k] * (1.0 - w) + table[i + 1, k] * w for k in (j, j + 1)]
+        return at_speed[0] * (1.0 - t) + at_speed[1] * t
 
 
 def steady_wheel_loads_n(car: VehicleConstants, speed_mps: float, ax_mps2: float,
                  ay_mps2: float) -> np.ndarray:
-    """The car model's four wheel loads (N, FL FR RL RR) in a steady state."""
+    """The car model's four wheel loads (N, FL FR RL RR) in a steady state; a ValueError where
+    the car would stand on two wheels."""
+    loads = np.empty(4)
+    if not _steady_loads(car, speed_mps, ax_mps2, ay_mps2, loads):
+        raise ValueError("no steady state: the car would stand on two wheels")
+    return loads
+
+
+@jit
+def _steady_loads(car: VehicleConstants, speed_mps: float, ax_mps2: float, ay_mps2: float,
+                  loads: np.ndarray) -> bool:
+    """The steady wheel loads into ``loads`` (each >= 0), at the steady roll angle; False,
+    ``loads`` unset, where the car would stand on two wheels."""
     state = np.zeros(N_STATE)
-    state[VX], state[AXF], state[AYF], state[PHID] = speed_mps, ax_mps2, ay_mps2, 0.0
+    state[VX], state[AXF], state[AYF] = speed_mps, ax_mps2, ay_mps2
     ms_hs = car.sprung_mass_kg * car.sprung_height_above_axis_m
     stiffness = car.roll_stiffness_front_nmprad + car.roll_stiffness_rear_nmprad
-    state[PHI] = steady_roll_angle_rad(car, state,
-                                       ms_hs * ay_mps2 / (stiffness - ms_hs * GRAVITY_MPS2))
-    loads = np.empty(4)
+    phi = steady_roll_angle_or_nan(car, state,
+                                   ms_hs * ay_mps2 / (stiffness - ms_hs * GRAVITY_MPS2))
+    if math.isnan(phi):
+        return False
+    state[PHI] = phi
     wheel_loads_n(car, state, loads)
-    return np.maximum(loads, 0.0)
+    for i in range(4):
+        loads[i] = max(loads[i], 0.0)
+    return True
 
 
 def peak_forces_n(tyre: MagicFormula, car: VehicleConstants, loads_n: np.ndarray
@@ -120,10 +159,8 @@ def _largest(holds, high: float) -> float:
 
 def _loads_or_none(car: VehicleConstants, speed_mps: float, ax_mps2: float,
                    ay_mps2: float) -> np.ndarray | None:
-    try:
-        return steady_wheel_loads_n(car, speed_mps, ax_mps2, ay_mps2)
-    except ValueError:  # no steady state: the car would stand on two wheels
-        return None
+    loads = np.empty(4)
+    return loads if _steady_loads(car, speed_mps, ax_mps2, ay_mps2, loads) else None
 
 
 def turn_holds(car: VehicleConstants, tyre: MagicFormula, speed_mps: float,
@@ -145,52 +182,87 @@ def lateral_limit_mps2(car: VehicleConstants, tyre: MagicFormula, speed_mps: flo
     return _largest(lambda ay: turn_holds(car, tyre, speed_mps, ay), 5.0 * GRAVITY_MPS2)
 
 
-def engine_force_n(car: VehicleConstants, speed_mps: float) -> float:
-    """The engine's full-load force at the wheels (N) in the gear that gives most, below the
-    rev limit (the engine map's last speed)."""
-    best = 0.0
+def engine_acceleration_mps2(car: VehicleConstants, speed_mps: float) -> float:
+    """The engine's full-load acceleration, straight, in the gear that gives most below the
+    rev limit (the engine map's last speed): the force at the wheels less drag and rolling
+    resistance, over the mass with the rotating parts in that gear
+    (:func:`~lsd_core.vehicle.equivalent_mass_kg`)."""
+    best, resistance = -math.inf, resistance_n(car, speed_mps)
     for ratio in car.overall_ratios:
         engine = speed_mps / car.wheel_radius_m * ratio
         if engine <= car.engine_speed_radps[-1]:
-            torque = engine_torque_nm(car, engine, 1.0)
-            best = max(best, torque * ratio * car.driveline_efficiency / car.wheel_radius_m)
+            force = case_torque_nm(car, ratio, engine_torque_nm(car, engine, 1.0)
+                                   ) / car.wheel_radius_m
+            best = max(best, (force - resistance) / equivalent_mass_kg(car, ratio))
     return best
 
 
 def drive_limit_mps2(car: VehicleConstants, tyre: MagicFormula, speed_mps: float) -> float:
-    """Forward acceleration on full drive, straight: the largest a for which m a plus drag
-    and rolling resistance is within the engine's force and the front tyres' peak drive force
-    at the loads that a gives."""
-    engine, resistance = engine_force_n(car, speed_mps), resistance_n(car, speed_mps)
+    """Forward acceleration on full drive, straight: the largest a within the engine's
+    (:func:`engine_acceleration_mps2`) for which m a plus drag and rolling resistance is
+    within the front tyres' peak drive force at the loads that a gives (the road's force
+    accelerates the car; the engine's torque the rotating parts too)."""
+    engine, resistance = engine_acceleration_mps2(car, speed_mps), resistance_n(car, speed_mps)
 
     def holds(ax: float) -> bool:
         loads = _loads_or_none(car, speed_mps, ax, 0.0)
         if loads is None:
             return False
         drive, _ = peak_forces_n(tyre, car, loads)
-        return car.mass_kg * ax + resistance <= min(engine, drive[0] + drive[1])
+        return ax <= engine and car.mass_kg * ax + resistance <= drive[0] + drive[1]
 
     return _largest(holds, 5.0 * GRAVITY_MPS2)
 
 
-def brake_limit_mps2(car: VehicleConstants, tyre: MagicFormula, speed_mps: float) -> float:
-    """Deceleration on full braking, straight, the brake force split as the car's brake
-    balance: the largest d for which the brake force m d less drag and rolling resistance,
-    so split, is within each axle's tyres' peak at the loads that d gives (the first axle
-    at its peak sets the limit)."""
+def brake_limit_mps2(car: VehicleConstants, tyre: MagicFormula, speed_mps: float,
+                     lateral_mps2: float = 0.0) -> float:
+    """Deceleration on full braking in a steady turn of ``lateral_mps2`` (module docstring):
+    the largest d that :func:`brakes_hold`."""
     resistance = resistance_n(car, speed_mps)
-    brake_front_share = front_brake_share(car)
+    front_share = front_brake_share(car)
+    return _largest(lambda decel: brakes_hold(car, tyre.coefficients, speed_mps, lateral_mps2,
+                                              decel, resistance, front_share),
+                    5.0 * GRAVITY_MPS2)
 
-    def holds(decel: float) -> bool:
-        loads = _loads_or_none(car, speed_mps, -decel, 0.0)
-        if loads is None:
+
+@jit
+def brakes_hold(car: VehicleConstants, p, speed_mps: float, lateral_mps2: float,
+                decel_mps2: float, resistance_n: float, front_share: float) -> bool:
+    """Whether the car brakes at ``decel_mps2`` in a steady turn of ``lateral_mps2`` (tyre
+    coefficients ``p``): at the loads that gives, the brake force m d less ``resistance_n``,
+    split by ``front_share`` and equally across each axle, keeps every wheel carrying
+    ``JUDGED_LOAD_SHARE`` of its axle's mean load within the braking grip its side force
+    leaves it (each tyre of an axle at the same fraction of its peak side force, the axle
+    carrying its share of m a_y), the lighter wheels giving at most theirs."""
+    loads = np.empty(4)
+    if not _steady_loads(car, speed_mps, -decel_mps2, lateral_mps2, loads):
+        return False
+    grip = np.empty(4)
+    share = np.empty(4)
+    most = math.inf  # the brake force the first judged wheel at its peak allows
+    for axle in range(2):
+        first = 2 * axle
+        weight = car.cg_to_rear_m if axle == 0 else car.cg_to_front_m
+        need = car.mass_kg * abs(lateral_mps2) * weight / car.wheelbase_m
+        side = 0.0
+        for i in (first, first + 1):
+            mu_x, mu_y = peak_friction_scalar(p, max(loads[i], 1.0))
+            grip[i] = car.road_friction_scale[i] * mu_x * loads[i]
+            side += car.road_friction_scale[i] * mu_y * loads[i]
+        if need > side:
             return False
-        grip, _ = peak_forces_n(tyre, car, loads)
-        brake = max(car.mass_kg * decel - resistance, 0.0)
-        return (brake_front_share * brake <= grip[0] + grip[1]
-                and (1.0 - brake_front_share) * brake <= grip[2] + grip[3])
-
-    return _largest(holds, 5.0 * GRAVITY_MPS2)
+        used = need / side if side > 0.0 else 0.0
+        pair = loads[first] + loads[first + 1]
+        for i in (first, first + 1):
+            grip[i] *= math.sqrt(1.0 - used * used)
+            share[i] = 0.5 * (front_share if axle == 0 else 1.0 - front_share)
+            if share[i] > 0.0 and loads[i] >= 0.5 * JUDGED_LOAD_SHARE * pair:
+                most = min(most, grip[i] / share[i])
+    given = 0.0
+    for i in range(4):
+        if share[i] > 0.0:
+            given += min(share[i] * most, grip[i])
+    return car.mass_kg * decel_mps2 <= given + resistance_n
 
 
 def envelope(car: VehicleConstants, tyre: MagicFormula, top_speed_mps: float,
@@ -199,10 +271,12 @@ def envelope(car: VehicleConstants, tyre: MagicFormula, top_speed_mps: float,
     1 m/s, where the tyre model holds)."""
     speeds = np.arange(0.0, top_speed_mps + step_mps, step_mps)
     speeds[0] = 1.0
-    return Envelope(speeds,
-                    np.array([lateral_limit_mps2(car, tyre, v) for v in speeds]),
+    lateral_limits = np.array([lateral_limit_mps2(car, tyre, v) for v in speeds])
+    return Envelope(speeds, lateral_limits,
                     np.array([drive_limit_mps2(car, tyre, v) for v in speeds]),
-                    np.array([brake_limit_mps2(car, tyre, v) for v in speeds]))
+                    np.array([[brake_limit_mps2(car, tyre, v, u * lateral)
+                               for u in LATERAL_FRACTIONS]
+                              for v, lateral in zip(speeds, lateral_limits, strict=True)]))
 
 
 def cornering_speed_mps(limits: Envelope, curvature_1pm: np.ndarray) -> np.ndarray:

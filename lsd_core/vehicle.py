@@ -67,7 +67,10 @@ X, Y, PSI, VX, VY, R, PHI, PHID, W_FL, W_FR, W_RL, W_RR, AXF, AYF, STEER = range
 KAPPA_FL = 15  # lagging slip ratios kappa' of the four tyres (FL FR RL RR), 15..18
 TW_FL = 19  # frictional work of the four tyres (J), 19..22: the tyre-wear proxy
 BRAKE_WORK = 23  # work of the four brakes (J): the energy they turned into heat
-N_STATE = 24
+# the lap's energy account (J): the engine's work at the crank; what the gearbox's efficiency
+# and the differential's friction take of it; the work against drag and rolling resistance
+ENGINE_WORK, DRIVELINE_LOSS, DRAG_WORK, ROLLING_WORK = range(24, 28)
+N_STATE = 28
 
 # Auxiliary outputs of one derivative evaluation
 (A_KAPPA, A_ALPHA, A_FX, A_FY, A_FZ) = (0, 4, 8, 12, 16)  # four wheels each, FL FR RL RR
@@ -364,6 +367,17 @@ def case_torque_nm(c: VehicleConstants, overall_ratio: float, engine_torque: flo
     return overall_ratio * engine_torque * eff
 
 
+@jit_inline
+def equivalent_mass_kg(c: VehicleConstants, overall_ratio: float) -> float:
+    """The mass that a force at the wheels accelerates in a straight line on rolling wheels,
+    the rotating parts' inertia included: m + (4 J_wheel + J_engine i^2) / R^2, i the overall
+    ratio engaged (0 in neutral; the mass factor, Gillespie, *Fundamentals of Vehicle
+    Dynamics*, 1992, Ch. 2)."""
+    return c.mass_kg + (4.0 * c.wheel_inertia_kgm2
+                        + c.engine_inertia_kgm2 * overall_ratio * overall_ratio
+                        ) / (c.wheel_radius_m * c.wheel_radius_m)
+
+
 #: Wheel speed below which a brake's torque falls linearly to zero (rad/s): Coulomb friction
 #: regularised (Karnopp's stick band in its simplest form) so that a locked wheel is not a
 #: stiff mode; the brake's rate T / (J band) keeps |lambda dt| within RK4's limit for any
@@ -499,6 +513,7 @@ def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray, aux: np.ndarray,
     sum_fx = 0.0
     sum_fy = 0.0
     sum_mz = 0.0
+    rolling_power = 0.0
     for i in range(4):
         xi, yi = wheel_position_m(c, i)
         di = state[STEER] if i < 2 else 0.0
@@ -522,6 +537,8 @@ def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray, aux: np.ndarray,
         sum_mz += xi * fyb - yi * fxb + mz
         t_rr = rolling_resistance_force_n(c, fz) * c.wheel_radius_m * math.tanh(state[W_FL + i])
         aux[A_TROAD + i] = -fx * c.wheel_radius_m - t_rr
+        rolling_power += t_rr * state[W_FL + i]
+    dstate[ROLLING_WORK] = rolling_power
     return sum_fx, sum_fy, sum_mz
 
 
@@ -578,11 +595,18 @@ def derivatives(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
     # wheels and driveline: the front pair through the differential, the rear wheels free
     road_fl, road_fr = aux[A_TROAD], aux[A_TROAD + 1]
     ratio = commands.overall_ratio
-    engine_speed = ratio * 0.5 * (state[W_FL] + state[W_FR])
-    t_case = case_torque_nm(c, ratio, engine_torque_nm(c, engine_speed, commands.throttle))
+    case_speed = 0.5 * (state[W_FL] + state[W_FR])
+    engine_torque = engine_torque_nm(c, ratio * case_speed, commands.throttle)
+    t_case = case_torque_nm(c, ratio, engine_torque)
+    omega_d = state[W_FL] - state[W_FR]
     t_d, t_lock, t_bias, acc_fl, acc_fr = axle_torques(
-        diff, t_case, road_fl, road_fr, state[W_FL] - state[W_FR], c.wheel_inertia_kgm2,
+        diff, t_case, road_fl, road_fr, omega_d, c.wheel_inertia_kgm2,
         c.engine_inertia_kgm2 * ratio * ratio, lock_mode, commands.clutch_torque_nm)
+    # the crank's power; the gearbox keeps T_case omega_case of it, and of T_d omega_case the
+    # wheels get T_left omega_left + T_right omega_right = T_d omega_case - T_b omega_d / 2
+    dstate[ENGINE_WORK] = engine_torque * ratio * case_speed
+    dstate[DRIVELINE_LOSS] = (engine_torque * ratio - t_case) * case_speed + 0.5 * t_bias * omega_d
+    dstate[DRAG_WORK] = aero_drag_n(c, state[VX]) * state[VX]
     dstate[W_FL] = acc_fl
     dstate[W_FR] = acc_fr
     dstate[W_RL] = aux[A_TROAD + 2] / c.wheel_inertia_kgm2
@@ -705,6 +729,17 @@ def steady_turn_state(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndar
     return float(x[-1])
 
 
+@jit
+def _roll_excess_nm(c: VehicleConstants, work: np.ndarray, loads: np.ndarray,
+                    phi_rad: float) -> tuple[float, int]:
+    """The suspension's roll moment less m_s h_s (a_y + g phi) at roll angle ``phi_rad``,
+    and the number of wheels lifted there."""
+    work[PHI] = phi_rad
+    moment, lifted = wheel_loads_n(c, work, loads)
+    return moment - c.sprung_mass_kg * c.sprung_height_above_axis_m * (
+        work[AYF] + GRAVITY_MPS2 * phi_rad), lifted
+
+
 def steady_roll_angle_rad(c: VehicleConstants, state: np.ndarray, linear_rad: float) -> float:
     """The steady roll angle at the lateral acceleration ``state[AYF]`` (no roll rate): the
     suspension's roll moment of :func:`wheel_loads_n` balancing m_s h_s (a_y + g phi)
@@ -712,31 +747,34 @@ def steady_roll_angle_rad(c: VehicleConstants, state: np.ndarray, linear_rad: fl
     ground, is the answer unless an inner wheel lifts there; then the balance is solved by
     bisection to round-off (deterministic). A car that would stand on two wheels has no steady
     roll angle: a ValueError."""
-    ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
+    phi = steady_roll_angle_or_nan(c, state, linear_rad)
+    if math.isnan(phi):
+        raise ValueError("no steady state: the car would stand on two wheels")
+    return phi
+
+
+@jit
+def steady_roll_angle_or_nan(c: VehicleConstants, state: np.ndarray,
+                             linear_rad: float) -> float:
+    """:func:`steady_roll_angle_rad`, NaN where the car would stand on two wheels."""
     loads = np.empty(4)
     work = state.copy()
     work[PHID] = 0.0
-
-    def excess(phi: float) -> tuple[float, int]:
-        work[PHI] = phi
-        moment, lifted = wheel_loads_n(c, work, loads)
-        return moment - ms_hs * (work[AYF] + GRAVITY_MPS2 * phi), lifted
-
-    if excess(linear_rad)[1] == 0:
+    if _roll_excess_nm(c, work, loads, linear_rad)[1] == 0:
         return linear_rad
     lo, hi = linear_rad, linear_rad
     for _ in range(60):  # widen until the suspension holds the body (or two wheels)
         hi *= 2.0
-        f, lifted = excess(hi)
+        f, lifted = _roll_excess_nm(c, work, loads, hi)
         if lifted == 2:
-            raise ValueError("no steady state: the car would stand on two wheels")
+            return math.nan
         if (f > 0.0) == (linear_rad > 0.0):
             break
     for _ in range(200):
         mid = 0.5 * (lo + hi)
         if not min(lo, hi) < mid < max(lo, hi):
             break
-        if (excess(mid)[0] > 0.0) == (linear_rad > 0.0):
+        if (_roll_excess_nm(c, work, loads, mid)[0] > 0.0) == (linear_rad > 0.0):
             hi = mid
         else:
             lo = mid

@@ -4,6 +4,7 @@ pedal's feedforward along it, the lap timed line to line, bad inputs."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -13,8 +14,9 @@ from lsd_core.driver import pedal_feedforward
 from lsd_core.manoeuvre import ManoeuvreModel
 from lsd_core.manoeuvres.lap import car_envelope, crossing_times_s
 from lsd_core.params import ParameterError
-from lsd_core.simulate import _table_target
+from lsd_core.simulate import _off_track, _table_target
 from lsd_core.speed_profile import envelope, lap_time_s, speed_profile
+from lsd_core.track import TRACK_COLUMNS, edge_room, read_samples
 from lsd_core.units import GRAVITY_MPS2
 from lsd_core.vehicle import (
     aero_drag_n,
@@ -90,10 +92,14 @@ def test_the_pedal_feedforward_balances_the_longitudinal_forces():
     assert pedal_feedforward(car, speed, ratio, 0.0) == pytest.approx(
         (resist - coast_n) / (full_n - coast_n), rel=1e-12)
     # a deceleration the brakes give: the brake force is the pedal's share of theirs
+    # (the brakes slow the wheels and the engine too: the mass factor m + (4 J_w + J_e i^2)/R^2)
     brakes_n = 2.0 * (car.brake_torque_front_nm + car.brake_torque_rear_nm) / car.wheel_radius_m
     p_a = pedal_feedforward(car, speed, ratio, -10.0)
     p_b = pedal_feedforward(car, speed, ratio, -12.0)
-    assert (p_a - p_b) * brakes_n == pytest.approx(2.0 * car.mass_kg, rel=1e-9)
+    rotating_kg = (4.0 * car.wheel_inertia_kgm2 + car.engine_inertia_kgm2 * ratio**2
+                   ) / car.wheel_radius_m**2
+    assert 0.03 < rotating_kg / car.mass_kg < 0.15  # a racing car's few per cent in 4th
+    assert (p_a - p_b) * brakes_n == pytest.approx(2.0 * (car.mass_kg + rotating_kg), rel=1e-9)
     assert pedal_feedforward(car, speed, 0.0, -10.0) == 0.0
 
 
@@ -124,7 +130,104 @@ def test_the_lap_is_timed_line_to_line(lap):
     circuit = lap_.circuit
     qss = lap_time_s(speed_profile(envelope(car, quasi.tyre, top, 1.0),
                                    circuit.curvature_1pm, circuit.length_m), circuit.length_m)
-    assert summary.lap_time_s > qss  # the transient car is no quicker than its envelope
+    # the transient car is no quicker than its envelope, and within 3 % of it
+    assert qss < summary.lap_time_s < 1.03 * qss
+
+
+def test_the_lap_balances_its_energy(lap):
+    """Line to line, the engine's work at the crank less what the driveline's efficiency and
+    the differential's friction take, the work against drag and rolling resistance, the tyres'
+    frictional work and the brakes' is the change of the kinetic energy (body, wheels, the
+    engine in gear) and of the engine's at each shift (the gearbox in neutral carries none,
+    and engages the new gear at its speed at once): within 1 % of the engine's work."""
+    run = inputs(*LAP)
+    car, channels, lap_ = car_constants(run), lap.channels, run.manoeuvre
+    time = channels["time_s"]
+    ends = crossing_times_s(channels["distance_m"], time,
+                            lap_.line_m + np.array([0.0, lap_.circuit.lap_length_m]))
+
+    def over_lap(name: str) -> float:
+        start, end = np.interp(ends, time, channels[name])
+        return float(end - start)
+
+    def engine_energy_j(row: int) -> float:
+        """The engine's kinetic energy at a logged row, in the gear it logs."""
+        ratio = car.overall_ratios[channels["gear"][row] - 1]
+        case = 0.5 * (channels["wheel_speed_fl_radps"][row] + channels["wheel_speed_fr_radps"][row])
+        return 0.5 * car.engine_inertia_kgm2 * (ratio * case) ** 2
+
+    def kinetic_j(at_s: float) -> float:
+        k = int(np.searchsorted(time, at_s))
+        wheels = sum(np.interp(at_s, time, channels[f"wheel_speed_{w}_radps"]) ** 2
+                     for w in ("fl", "fr", "rl", "rr"))
+        return (0.5 * car.mass_kg * np.interp(at_s, time, channels["speed_mps"]) ** 2
+                + 0.5 * car.yaw_inertia_kgm2 * np.interp(at_s, time,
+                                                         channels["yaw_rate_radps"]) ** 2
+                + 0.5 * car.wheel_inertia_kgm2 * wheels + engine_energy_j(k))
+
+    shifts = [t for t, name, _ in lap.events if name == "gear" and ends[0] < t < ends[1]]
+    assert len(shifts) >= 6  # up and down through the gears
+    engaged = [int(np.searchsorted(time, t + car.shift_time_s)) + 1 for t in shifts]
+    steps = sum(engine_energy_j(after) - engine_energy_j(int(np.searchsorted(time, t)) - 1)
+                for t, after in zip(shifts, engaged, strict=True))
+    engine = over_lap("engine_work_j")
+    spent = sum(over_lap(name) for name in (
+        "driveline_loss_j", "drag_work_j", "rolling_work_j", "brake_work_j",
+        *(f"tyre_work_{w}_j" for w in ("fl", "fr", "rl", "rr"))))
+    assert over_lap("driveline_loss_j") > 0.02 * engine  # the 0.95 gearbox and more
+    assert engine - spent - (kinetic_j(ends[1]) - kinetic_j(ends[0]) - steps) == pytest.approx(
+        0.0, abs=0.01 * engine)
+
+
+def test_halving_the_step_moves_the_lap_time_by_under_5_ms(lap):
+    halved = inputs(*LAP, "solver.dt_s=0.00125").simulate().summary
+    assert halved.status == "ok"
+    assert abs(halved.lap_time_s - lap.summary.lap_time_s) < 0.005
+
+
+def test_an_axle_beyond_an_edge_is_off_the_track():
+    """The rule on a straight with 1 m of room each side and a 1.6 m track: the CG up to
+    1.8 m to a side keeps an axle's inner wheel on the track; yawed to the path, the front
+    axle swings out first."""
+    car = car_constants(inputs(*LAP))._replace(track_front_m=1.6, track_rear_m=1.6)
+    edges = ManoeuvreModel(10.0, 0.0, 0.0, math.inf, math.inf, math.inf, True, 60.0, math.inf,
+                           math.inf, edge_table_s_m=np.array([0.0, 100.0]),
+                           left_room_m=np.ones(2), right_room_m=np.ones(2))
+    for lateral, off in ((1.79, False), (1.81, True), (-1.79, False), (-1.81, True)):
+        assert _off_track(edges, car, 50.0, lateral, 0.0) is off
+    a, b = car.cg_to_front_m, car.cg_to_rear_m
+    assert not _off_track(edges, car, 50.0, 1.70, math.asin(0.05 / a))  # front at 1.75 m
+    yaw = math.asin(0.15 / a)  # the front axle 15 cm further out than the CG, the rear in
+    assert _off_track(edges, car, 50.0, 1.70, yaw)
+    assert _off_track(edges, car, 50.0, 1.70, -yaw) is (1.70 + 0.15 * b / a > 1.8)
+
+
+def test_a_car_that_leaves_the_track_fails_naming_where():
+    """A driver with a tenth of the steering's path gain runs wide; the run ends where an
+    axle's centre, placed from the logged pose, is first more than half its track beyond an
+    edge of the track file's centre line and widths, and the reason names the distance."""
+    run = inputs(*LAP, "driver.path_error_gain_radpm=0.015",
+                 "driver.path_error_integral_gain_radpms=0", "manoeuvre.max_path_error_m=50")
+    result = run.simulate()
+    summary, channels, lap_ = result.summary, result.channels, run.manoeuvre
+    assert summary.status == "failed"
+    reason = re.fullmatch(r"left the track \(an axle's two wheels beyond an edge\) at "
+                          r"([\d,]+) m round the lap", summary.end_reason)
+    assert reason
+    car = car_constants(run)
+    track = read_samples(lap_.track_csv, TRACK_COLUMNS).values
+    heading = channels["heading_rad"]
+    beyond = np.full(heading.size, -np.inf)
+    for arm, track_m in ((car.cg_to_front_m, car.track_front_m),
+                         (-car.cg_to_rear_m, car.track_rear_m)):
+        axle = np.c_[channels["x_m"] + arm * np.cos(heading),
+                     channels["y_m"] + arm * np.sin(heading)]
+        room = np.minimum(*edge_room(axle, track))
+        beyond = np.maximum(beyond, -room - 0.5 * track_m)
+    assert np.all(beyond[:-5] < 0.05)  # on the track until the end ...
+    assert beyond[-1] > -0.05  # ... where an axle is off it
+    where = (channels["distance_m"][-1] - lap_.line_m) % lap_.circuit.lap_length_m
+    assert float(reason.group(1).replace(",", "")) == pytest.approx(where, abs=3.0)
 
 
 @pytest.mark.parametrize(("override", "start"), [

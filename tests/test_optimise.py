@@ -170,7 +170,8 @@ def test_reference_labels_and_a_study_stored_before_them():
 #: higher skid pan limit, a calmer lift-off (less tuck-in: a lower ISO 9816 yaw velocity
 #: ratio), less tyre work.
 BETTER = {"manoeuvre_time_s": "minimize", "lateral_acceleration_limit_mps2": "maximize",
-          "liftoff_yaw_velocity_ratio": "minimize", "tyre_work_total_j": "minimize"}
+          "liftoff_yaw_velocity_ratio": "minimize", "tyre_work_total_j": "minimize",
+          "lap_time_s": "minimize", "lap_tyre_work_j": "minimize"}
 
 
 def test_each_preset_optimises_each_number_the_way_that_is_better():
@@ -184,15 +185,17 @@ def test_each_preset_optimises_each_number_the_way_that_is_better():
 
     register()  # the structured schemas, as the optimiser does
     producers = {"manoeuvre_time_s": "corner", "lateral_acceleration_limit_mps2": "skidpan",
-                 "liftoff_yaw_velocity_ratio": "liftoff", "tyre_work_total_j": "corner"}
+                 "liftoff_yaw_velocity_ratio": "liftoff", "tyre_work_total_j": "corner",
+                 "lap_time_s": "lap", "lap_tyre_work_j": "lap"}
     presets = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("optimise_*.yaml"))
-    assert presets == ["optimise_plate", "optimise_torsen", "optimise_vcp"]
+    assert presets == ["optimise_plate", "optimise_plate_lap", "optimise_torsen",
+                       "optimise_vcp"]
     for preset in presets:
         GlobalHydra.instance().clear()
         with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
             cfg = compose("optimise", overrides=[f"+experiment={preset}"])
         objectives = cfg.optimise.objectives
-        assert set(objectives) == set(BETTER), preset
+        assert set(objectives) <= set(BETTER) and len(objectives) >= 2, preset
         for number, objective in objectives.items():
             assert objective.direction == BETTER[number], (preset, number)
             assert objective.manoeuvre == producers[number], (preset, number)

@@ -12,6 +12,7 @@ from helpers import ROOT
 
 from lsd_core import speed_profile as sp
 from lsd_core.track import read_circuit
+from lsd_core.vehicle import engine_torque_nm
 from pipeline.build import compose_inputs
 
 TUM = ROOT / "conf" / "track" / "tum"
@@ -27,7 +28,8 @@ def car_and_tyre():
 def flat(lateral, drive, brake, top=60.0):
     """An envelope of the same limits at every speed."""
     speeds = np.array([1.0, top])
-    return sp.Envelope(speeds, np.full(2, lateral), np.full(2, drive), np.full(2, brake))
+    return sp.Envelope(speeds, np.full(2, lateral), np.full(2, drive),
+                       np.full((2, len(sp.LATERAL_FRACTIONS)), brake))
 
 
 def test_the_lateral_limit_is_where_the_tyres_or_the_wheels_contact_run_out(car_and_tyre):
@@ -52,19 +54,55 @@ def test_the_lateral_limit_is_where_the_tyres_or_the_wheels_contact_run_out(car_
         assert 0.0 <= spare < 1e-6 * wet.mass_kg * limit
 
 
-def test_drive_is_the_engines_force_or_the_front_tyres_grip(car_and_tyre):
-    """At 50 m/s the engine limits: (F_engine - drag - rolling) / m; on a road of 0.3 of the
-    grip at 20 m/s the front tyres do, at the loads the acceleration gives."""
+def test_drive_is_the_engines_or_the_front_tyres_grip(car_and_tyre):
+    """At 50 m/s the engine limits: in the gear of most force, (F_engine - drag - rolling)
+    over the mass with the wheels' and the engine's inertia, m + (4 J_w + J_e i^2) / R^2; on
+    a road of 0.3 of the grip at 20 m/s the front tyres do, at the loads the acceleration
+    gives, and they accelerate the car's mass alone."""
     car, tyre = car_and_tyre
-    speed = 50.0
+    speed, radius = 50.0, car.wheel_radius_m
+    forces = {}
+    for ratio in car.overall_ratios:
+        engine = ratio * speed / radius
+        if engine <= car.engine_speed_radps[-1]:
+            forces[ratio] = (engine_torque_nm(car, engine, 1.0) * ratio
+                             * car.driveline_efficiency / radius)
+    ratio = max(forces, key=forces.get)
+    mass = car.mass_kg + (4.0 * car.wheel_inertia_kgm2 + car.engine_inertia_kgm2 * ratio**2
+                          ) / radius**2
     assert sp.drive_limit_mps2(car, tyre, speed) == pytest.approx(
-        (sp.engine_force_n(car, speed) - sp.resistance_n(car, speed)) / car.mass_kg, rel=1e-9)
+        (forces[ratio] - sp.resistance_n(car, speed)) / mass, rel=1e-9)
     icy = car._replace(road_friction_scale=(0.3, 0.3, 0.3, 0.3))
     ax = sp.drive_limit_mps2(icy, tyre, 20.0)
     grip, _ = sp.peak_forces_n(tyre, icy, sp.steady_wheel_loads_n(icy, 20.0, ax, 0.0))
-    assert grip[0] + grip[1] < sp.engine_force_n(icy, 20.0)
+    assert ax < sp.engine_acceleration_mps2(icy, 20.0)
     assert icy.mass_kg * ax + sp.resistance_n(icy, 20.0) == pytest.approx(grip[0] + grip[1],
                                                                           rel=1e-9)
+
+
+def test_braking_in_a_turn_is_set_by_the_inner_front(car_and_tyre):
+    """Braking in a steady left turn at 40 m/s, each tyre keeping for braking what its
+    friction ellipse leaves beside its share of its axle's side force: at half the lateral
+    limit the inner rear is in the air and gives nothing of its brake force, the inner
+    front, the lighter front wheel, is exactly at its peak with its half of the front brake
+    force, and the limit is less than straight."""
+    car, tyre = car_and_tyre
+    speed = 40.0
+    lateral = 0.5 * sp.lateral_limit_mps2(car, tyre, speed)
+    decel = sp.brake_limit_mps2(car, tyre, speed, lateral)
+    assert 0.3 * sp.brake_limit_mps2(car, tyre, speed) < decel < sp.brake_limit_mps2(
+        car, tyre, speed)
+    loads = sp.steady_wheel_loads_n(car, speed, -decel, lateral)
+    assert loads[2] == 0.0 and loads[0] < loads[1]  # FL inner, RL in the air
+    grip, side = sp.peak_forces_n(tyre, car, loads)
+    front_side = car.mass_kg * lateral * car.cg_to_rear_m / car.wheelbase_m
+    used = front_side / (side[0] + side[1])
+    share = sp.front_brake_share(car)
+    # the brake force the pedal asks for, less the inner rear's half of the rear's share
+    brake_n = (car.mass_kg * decel - sp.resistance_n(car, speed)) / (share + 0.5 * (1 - share))
+    assert 0.5 * share * brake_n == pytest.approx(grip[0] * math.sqrt(1.0 - used**2), rel=1e-6)
+    assert not sp.brakes_hold(car, tyre.coefficients, speed, lateral, decel + 1e-3,
+                              sp.resistance_n(car, speed), share)
 
 
 def test_the_brake_balance_decides_which_axle_limits(car_and_tyre):

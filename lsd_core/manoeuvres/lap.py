@@ -54,7 +54,8 @@ def crossing_times_s(distance_m: np.ndarray, time_s: np.ndarray,
 
 @dataclass(frozen=True)
 class LapManoeuvre(Manoeuvre):
-    """A flying lap; beyond ``max_path_error_m`` off the race line the run fails."""
+    """A flying lap; beyond ``max_path_error_m`` off the race line, or an axle's two wheels
+    beyond a track edge, the run fails."""
 
     track_csv: str
     race_line_csv: str
@@ -126,6 +127,11 @@ class LapManoeuvre(Manoeuvre):
             brakes=True, speed_preview_s=self.speed_preview_s)
 
     def model_for(self, car: VehicleConstants, tyre) -> ManoeuvreModel:
+        return _lap_model(self, car, tyre)
+
+    def build_model(self, car: VehicleConstants, tyre) -> ManoeuvreModel:
+        """The lap's rules with the speed table of the car's profile and the track edges along
+        the path (:meth:`model_for` reuses it for the same lap, car and tyre)."""
         circuit, path = self.circuit, self.path()
         speed = speed_profile(car_envelope(car, tyre), circuit.curvature_1pm, circuit.length_m)
         # each of the path's arcs is one of the circuit's, the run-in's the lap's last ones
@@ -133,8 +139,18 @@ class LapManoeuvre(Manoeuvre):
         arc = (np.arange(path.s0_m.size) - before) % circuit.length_m.size
         table_s = np.append(path.s0_m, path.total_length_m)
         table_v = np.append(speed[arc], speed[(arc[-1] + 1) % circuit.length_m.size])
-        return self.model()._replace(start_speed_mps=float(table_v[0]),
-                                     speed_table_s_m=table_s, speed_table_mps=table_v)
+        # the edges' room at the samples: the arcs that start at one (every other)
+        at_sample = arc % 2 == 0
+        sample = np.append(arc[at_sample] // 2, (arc[-1] + 1) // 2 % circuit.sample_s_m.size)
+        return self.model()._replace(
+            start_speed_mps=float(table_v[0]), speed_table_s_m=table_s, speed_table_mps=table_v,
+            edge_table_s_m=np.append(path.s0_m[at_sample], path.total_length_m),
+            left_room_m=circuit.left_room_m[sample], right_room_m=circuit.right_room_m[sample])
+
+    def where(self, s_m: float) -> str:
+        """The lap's distance from the line."""
+        lap = (s_m - self.line_m) % self.circuit.lap_length_m
+        return f"{lap:,.0f} m round the lap"
 
     def start_state(self, car: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
                     overall_ratio: float, throttle: float) -> float:
@@ -160,3 +176,10 @@ class LapManoeuvre(Manoeuvre):
                 "lap_max_speed_mps": float(channels["speed_mps"][on_lap].max()),
                 "lap_tyre_work_j": sum(over_lap(f"tyre_work_{w}_j") for w in WHEELS),
                 "lap_brake_work_j": over_lap("brake_work_j")}
+
+
+@lru_cache(maxsize=8)
+def _lap_model(lap: LapManoeuvre, car: VehicleConstants, tyre: MagicFormula) -> ManoeuvreModel:
+    """:meth:`LapManoeuvre.build_model`, once per lap, car and tyre in a process (the laps of a
+    sweep over differentials share the profile as they share the envelope)."""
+    return lap.build_model(car, tyre)
