@@ -321,7 +321,31 @@ def standard_tests(tmp_path_factory):
            "manoeuvre.response_times_s=[1.0,0.5]", store, f"hydra.sweep.dir={tmp / 'liftoff'}")
     run_py("run.py", "-m", "diff=open", "manoeuvre=steady_circle", store,
            f"hydra.sweep.dir={tmp / 'steady_circle'}")
+    run_py("run.py", "-m", "diff=open,vcp", "manoeuvre=lap", store,
+           f"hydra.sweep.dir={tmp / 'lap'}")
     return tmp
+
+
+def test_the_lap_section_tiles_the_lap_into_corners(standard_tests):
+    """The lap section's table holds the stored lap times; its corners (found from the stored
+    path) tile the lap, so each differential's entry and exit gains add up to its lap time
+    against the open differential's; its four figures are written and on the page."""
+    out = standard_tests / "report_lap"
+    written = {p.name for p in write_report([standard_tests / "lap"], out)}
+    figures = {f"lap_BrandsHatch_{k}.png" for k in ("delta", "map", "corners")}
+    assert figures | {"lap_BrandsHatch.csv", "lap_BrandsHatch_corners.csv"} <= written
+    stored = pq.read_table(standard_tests / "lap" / "summary.parquet").to_pandas()
+    table = pd.read_csv(out / "lap_BrandsHatch.csv").set_index("diff")
+    lap = stored.set_index("diff")["lap_time_s"]
+    assert dict(table["lap_time_s"]) == dict(lap)
+    corners = pd.read_csv(out / "lap_BrandsHatch_corners.csv")
+    assert 6 <= len(corners) <= 14 and (corners["radius_m"] < 250.0).all()
+    assert corners["apex_m"].is_monotonic_increasing
+    gained = corners["vcp_entry_s"].sum() + corners["vcp_exit_s"].sum()
+    assert gained == pytest.approx(lap["vcp"] - lap["open"], abs=1e-4)
+    page = (out / "report.html").read_text()
+    assert "A flying lap" in page and "Brands Hatch" in page
+    assert all(f"alt='{name.removesuffix('.png')}'" in page for name in figures)
 
 
 def test_report_sections_of_the_standard_tests(standard_tests):

@@ -11,7 +11,9 @@ running at the profile's speed at the run-in's start.
 
 Measured: the lap time, line to line (each crossing interpolated in the logged distance),
 the sector times (sectors ending at ``sector_ends`` of the lap's length, and at the line),
-the lap's least and greatest speed, and the tyres' and brakes' work over the lap.
+the lap's least and greatest speed, and the tyres' and brakes' work over the lap; and, so
+the time series can be read against the lap, its length and the line's distance along the
+path.
 """
 
 from __future__ import annotations
@@ -79,7 +81,9 @@ class LapManoeuvre(Manoeuvre):
         Measure("lap_min_speed_mps", "m/s", "least speed on the lap"),
         Measure("lap_max_speed_mps", "m/s", "greatest speed on the lap"),
         Measure("lap_tyre_work_j", "J", "the four tyres' frictional work over the lap"),
-        Measure("lap_brake_work_j", "J", "the brakes' work over the lap"))
+        Measure("lap_brake_work_j", "J", "the brakes' work over the lap"),
+        Measure("lap_length_m", "m", "the lap's length on the race line"),
+        Measure("lap_line_distance_m", "m", "the line's distance along the path (the run-in)"))
 
     def __post_init__(self) -> None:
         # upper bounds: a circuit's size, a driver's look-ahead, a run's duration
@@ -175,7 +179,8 @@ class LapManoeuvre(Manoeuvre):
                 "lap_min_speed_mps": float(channels["speed_mps"][on_lap].min()),
                 "lap_max_speed_mps": float(channels["speed_mps"][on_lap].max()),
                 "lap_tyre_work_j": sum(over_lap(f"tyre_work_{w}_j") for w in WHEELS),
-                "lap_brake_work_j": over_lap("brake_work_j")}
+                "lap_brake_work_j": over_lap("brake_work_j"),
+                "lap_length_m": length, "lap_line_distance_m": self.line_m}
 
 
 @lru_cache(maxsize=8)

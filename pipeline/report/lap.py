@@ -5,13 +5,15 @@ map of where each differential gains; and the gain corner by corner, split into 
 (braking and turn-in, to the apex) and the exit.
 
 Corners are found from the reference run's stored path: its curvature a_y / v^2, smoothed over
-``SMOOTHING_M``, tighter than ``CORNER_RADIUS_M`` over at least ``MIN_CORNER_M``; each corner's
-stretch runs from the middle of the straight before its apex to the middle of the one after.
+``SMOOTHING_M``, tighter than ``CORNER_RADIUS_M`` over at least ``MIN_CORNER_M``. Each corner's
+stretch runs from the reference's greatest speed before it (where its braking starts) through
+its apex to its greatest speed after it, so a straight's time goes to the exit it follows.
 """
 
 from __future__ import annotations
 
 import html
+import re
 from pathlib import Path
 from typing import NamedTuple
 
@@ -71,9 +73,15 @@ class LapRun(NamedTuple):
 
 
 def circuit_name(study: Study, row: pd.Series) -> str:
-    """The circuit of a stored lap: its track file's name without ``_track.csv``."""
+    """The circuit of a stored lap: its track file's name without ``_track.csv`` (the files'
+    names start ``lap_<it>``)."""
     track = study.provenance(row)["config"]["manoeuvre"]["track_csv"]
     return Path(track).name.removesuffix(".csv").removesuffix("_track")
+
+
+def _title(name: str) -> str:
+    """A circuit's name with its words apart (``BrandsHatch``: Brands Hatch)."""
+    return re.sub(r"(?<=[a-z])(?=[A-Z])", " ", name)
 
 
 def on_grid(study: Study, row: pd.Series) -> LapRun:
@@ -87,12 +95,13 @@ def on_grid(study: Study, row: pd.Series) -> LapRun:
         return np.interp(grid, lap_m, ts[name].to_numpy())
 
     speed = at("speed_mps")
+    curvature = at("lateral_acceleration_mps2") / np.maximum(speed, 1.0) ** 2
     return LapRun(row["diff"], at("time_s") - at("time_s")[0], speed, at("target_speed_mps"),
-                  at("x_m"), at("y_m"), at("lateral_acceleration_mps2") / np.maximum(speed, 1.0) ** 2)
+                  at("x_m"), at("y_m"), curvature)
 
 
-def find_corners(curvature_1pm: np.ndarray) -> list[Corner]:
-    """The corners of a lap from its curvature on the grid (module docstring)."""
+def find_corners(curvature_1pm: np.ndarray, speed_mps: np.ndarray) -> list[Corner]:
+    """The corners of a lap from its curvature and speed on the grid (module docstring)."""
     window = max(int(SMOOTHING_M / GRID_M), 1)
     smooth = np.convolve(np.abs(curvature_1pm), np.ones(window) / window, mode="same")
     tight = smooth > 1.0 / CORNER_RADIUS_M
@@ -100,8 +109,8 @@ def find_corners(curvature_1pm: np.ndarray) -> list[Corner]:
     bends = [(a, b) for a, b in zip(edges[::2], edges[1::2], strict=True)
              if (b - a) * GRID_M >= MIN_CORNER_M]
     apexes = [a + int(np.argmax(smooth[a:b])) for a, b in bends]
-    bounds = [0, *((bends[k][1] + bends[k + 1][0]) // 2 for k in range(len(bends) - 1)),
-              len(curvature_1pm) - 1]
+    bounds = [0, *(apexes[k] + int(np.argmax(speed_mps[apexes[k]:apexes[k + 1]]))
+                   for k in range(len(apexes) - 1)), len(curvature_1pm) - 1]
     return [Corner(k + 1, bounds[k] * GRID_M, apex * GRID_M, bounds[k + 1] * GRID_M,
                    1.0 / smooth[apex]) for k, apex in enumerate(apexes)]
 
@@ -112,7 +121,7 @@ def corner_gains(runs: list[LapRun], reference: LapRun, corners: list[Corner]) -
     rows = []
     delta = {run.diff: run.time_s - reference.time_s for run in runs}
     for corner in corners:
-        a, apex, b = (int(round(v / GRID_M)) for v in (corner.start_m, corner.apex_m,
+        a, apex, b = (round(v / GRID_M) for v in (corner.start_m, corner.apex_m,
                                                         corner.end_m))
         for diff, d in delta.items():
             rows.append({"corner": corner.number, "apex_m": corner.apex_m,
@@ -141,14 +150,14 @@ def _delta_and_speed(study: Study, runs: list[LapRun], reference: LapRun,
         ax_v.plot(grid, run.speed_mps, color=colour, lw=0.9, label=run.diff)
     ax_v.plot(grid, reference.target_mps, color="0.3", lw=0.8, ls="--",
               label="quasi-steady profile (the target, read ahead)")
-    ax_t.set(ylabel=f"time against {reference.diff} (s, < 0: ahead)",
-             title=f"(a) time to the {reference.diff} differential along the lap")
-    ax_v.set(xlabel="distance from the line (m)", ylabel="speed (m/s)",
-             title="(b) speed")
+    ax_t.set(ylabel=f"time against {reference.diff} (s, < 0: ahead)")
+    ax_t.set_title(f"(a) time to the {reference.diff} differential along the lap", pad=14)
+    ax_v.set(xlabel="distance from the line (m)", ylabel="speed (m/s)")
+    ax_v.set_title("(b) speed", pad=14)
     for ax in (ax_t, ax_v):
         _corner_lines(ax, corners)
         legend(ax, fontsize=7, ncol=4)
-    fig.suptitle(f"A flying lap of {name}: where the differentials gain and lose")
+    fig.suptitle(f"A flying lap of {_title(name)}: where the differentials gain and lose")
     return save(fig, study, out, f"lap_{name}_delta")
 
 
@@ -156,7 +165,9 @@ def _track_map(study: Study, runs: list[LapRun], reference: LapRun, corners: lis
                out: Path, name: str) -> list[Path]:
     """The race line, each stretch coloured by the differential that gains most there."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(9, 8), constrained_layout=True)
+    shape = np.ptp(reference.y_m) / max(np.ptp(reference.x_m), 1.0)  # the circuit's
+    fig, ax = plt.subplots(figsize=(10, min(max(10 * shape, 3.0), 10.0) + 1.2),
+                           constrained_layout=True)
     ax.plot(reference.x_m, reference.y_m, color="0.8", lw=5, solid_capstyle="round")
     step = int(MAP_STRETCH_M / GRID_M)
     shown: set[str] = set()
@@ -174,13 +185,14 @@ def _track_map(study: Study, runs: list[LapRun], reference: LapRun, corners: lis
                     label=None if best in shown else best)
             shown.add(best)
     for corner in corners:
-        k = int(round(corner.apex_m / GRID_M))
+        k = round(corner.apex_m / GRID_M)
         ax.annotate(f"T{corner.number}", (reference.x_m[k], reference.y_m[k]), fontsize=8,
                     xytext=(6, 6), textcoords="offset points", color="0.2")
     ax.plot(reference.x_m[0], reference.y_m[0], "ks", ms=6, label="line")
     ax.set(aspect="equal", xlabel="x (m)", ylabel="y (m)",
-           title=f"{name}: the differential that gains most on each {MAP_STRETCH_M:g} m against "
-                 f"{reference.diff} (grey: none by {1e3 * MAP_GAIN_S:g} ms)")
+           title=f"{_title(name)}: the differential that gains most on each "
+                 f"{MAP_STRETCH_M:g} m against {reference.diff} (grey: none by "
+                 f"{1e3 * MAP_GAIN_S:g} ms)")
     legend(ax, fontsize=8, loc="best")
     return save(fig, study, out, f"lap_{name}_map")
 
@@ -203,7 +215,7 @@ def _gain_bars(study: Study, gains: pd.DataFrame, reference: str, out: Path,
         legend(ax, fontsize=7, ncol=len(diffs))
     axes[1].set_xticks(np.arange(len(corners)), [f"T{c}" for c in corners])
     axes[1].set_xlabel("corner (numbered from the line)")
-    fig.suptitle(f"{name}: the time each differential gains corner by corner")
+    fig.suptitle(f"{_title(name)}: the time each differential gains corner by corner")
     return save(fig, study, out, f"lap_{name}_corners")
 
 
@@ -213,7 +225,7 @@ def _circuit_section(study: Study, rows: pd.DataFrame, name: str, out: Path
     reference_diff = REFERENCE_DIFF if REFERENCE_DIFF in set(rows["diff"]) else rows["diff"].iloc[0]
     runs = [on_grid(study, row) for _, row in rows.iterrows()]
     reference = next(run for run in runs if run.diff == reference_diff)
-    corners = find_corners(reference.curvature_1pm)
+    corners = find_corners(reference.curvature_1pm, reference.speed_mps)
     gains = corner_gains(runs, reference, corners)
     table = rows[["diff", "lap_time_s", "sector_1_time_s", "sector_2_time_s", "sector_3_time_s",
                   "lap_min_speed_mps", "lap_max_speed_mps", "lap_tyre_work_j",
@@ -224,8 +236,11 @@ def _circuit_section(study: Study, rows: pd.DataFrame, name: str, out: Path
     digits.update({"lap_min_speed_mps": 1, "lap_max_speed_mps": 1, "lap_tyre_work_j": 0,
                    "lap_brake_work_j": 0, "max_path_error_m": 2})
     paths = write_table_files(table, out, f"lap_{name}", digits)
+    others = [d for d in diffs_in_order(rows) if d != reference_diff]
     corner_table = gains.pivot_table(index=["corner", "apex_m", "radius_m", "apex_speed_mps"],
                                      columns="diff", values=["entry_gain_s", "exit_gain_s"])
+    corner_table = corner_table[[(value, diff) for value in ("entry_gain_s", "exit_gain_s")
+                                 for diff in others]]
     corner_table.columns = [f"{diff}_{value.removesuffix('_gain_s')}_s"
                             for value, diff in corner_table.columns]
     corner_table = corner_table.reset_index()
@@ -237,7 +252,7 @@ def _circuit_section(study: Study, rows: pd.DataFrame, name: str, out: Path
     paths += _gain_bars(study, gains, reference_diff, out, name)
     quickest = table.loc[table["lap_time_s"].idxmin()]
     text = "\n".join([
-        f"<h3>{html.escape(name)}</h3><p>Quickest: {html.escape(quickest['diff'])}, "
+        f"<h3>{html.escape(_title(name))}</h3><p>Quickest: {html.escape(quickest['diff'])}, "
         f"{quickest['lap_time_s']:.3f} s, {quickest[f'against_{reference_diff}_s']:+.3f} s "
         f"against {html.escape(reference_diff)}. Times in s, speeds in m/s, work in J; the "
         f"sectors are the lap's thirds by distance.</p>",
@@ -248,9 +263,11 @@ def _circuit_section(study: Study, rows: pd.DataFrame, name: str, out: Path
         figure_html(out, f"lap_{name}_map", "The race line, each stretch coloured by the "
                     "differential that gains most on it against the reference."),
         f"<p>Corners (from the reference run's path, radius below {CORNER_RADIUS_M:g} m): "
-        "each differential's time against the reference on the entry (from the middle of "
-        "the straight before, through the braking, to the apex) and on the exit (from the "
-        "apex to the middle of the straight after); negative is time gained.</p>",
+        "each differential's time against the reference on the entry (from the reference's "
+        "greatest speed before the corner, through the braking, to the apex) and on the exit "
+        "(from the apex down the straight to the greatest speed after it); negative is time "
+        "gained. The first corner's entry carries the speed each car brings over the line "
+        "from the last corner of the lap before.</p>",
         html_table(list(corner_table.columns), table_cells(corner_table, corner_digits)),
         figure_html(out, f"lap_{name}_corners", "The time gained on each corner's entry and "
                     "exit against the reference differential.")])

@@ -1,5 +1,6 @@
 """The report's sections on the tests beyond the paper: lift-off in a turn (ISO 9816), split
-friction and the steady-state circle (ISO 4138), from stored results only.
+friction, the steady-state circle (ISO 4138) and the flying lap (:mod:`pipeline.report.lap`),
+from stored results only.
 
 Each section is written when the study holds runs of its manoeuvre: its figures (PNG and
 SVG), its table (CSV and Markdown) and an HTML part for ``report.html``. What the tests are
@@ -32,6 +33,7 @@ from pipeline.report.kit import (
     table_cells,
     write_table_files,
 )
+from pipeline.report.lap import lap_section
 from pipeline.results import Status, Study
 
 #: The liftoff level whose time histories the traces figure shows (m/s^2).
@@ -258,7 +260,7 @@ def steady_circle_section(study: Study, out: Path) -> Section | None:
 #: Each standard test's section, by its manoeuvre.
 SECTIONS: dict[str, Callable[[Study, Path], Section | None]] = {
     "liftoff": liftoff_section, "split_mu": split_mu_section,
-    "steady_circle": steady_circle_section}
+    "steady_circle": steady_circle_section, "lap": lap_section}
 
 
 def write_sections(study: Study, out: Path) -> list[Section]:
