@@ -139,18 +139,28 @@ def differential_from_config(diff_cfg: DictConfig | dict[str, Any]) -> Different
     return cls(**parts)
 
 
+def manoeuvre_files(node: DictConfig | dict[str, Any]) -> dict[str, Path]:
+    """The data files a ``manoeuvre`` node names (a lap's circuit), by key: each found as
+    :func:`config_file` finds it in conf/track/, a missing one a :class:`ParameterError`."""
+    values = plain(node)
+    cls = MANOEUVRES.get(values.get("kind"))
+    files = {}
+    for key in cls.files if cls else ():
+        if key in values:
+            try:
+                files[key] = config_file(f"manoeuvre.{key}", values[key], "track")
+            except FileNotFoundError as err:
+                raise ParameterError(f"manoeuvre.{key}", values[key],
+                                     str(err).partition(": ")[2]) from None
+    return files
+
+
 def manoeuvre_from_config(node: DictConfig | dict[str, Any]) -> Manoeuvre:
     """The registered :class:`Manoeuvre` of a ``manoeuvre`` node (``kind`` plus its fields)."""
     values = plain(node)
     cls = _kind(values, "manoeuvre", MANOEUVRES)
     own = {k: values.pop(k) for k in _field_names(cls) if k in values}
-    for key in cls.files:
-        if key in own:
-            try:
-                own[key] = str(config_file(f"manoeuvre.{key}", own[key], "track"))
-            except FileNotFoundError as err:
-                raise ParameterError(f"manoeuvre.{key}", own[key],
-                                     str(err).partition(": ")[2]) from None
+    own.update({key: str(path) for key, path in manoeuvre_files(node).items()})
     known = {n for model in MANOEUVRES.values() for n in _field_names(model)}
     _refuse_leftovers(values, "manoeuvre", known, cls.kind)
     return _take(cls, own, "manoeuvre", f" for manoeuvre kind {cls.kind!r}")

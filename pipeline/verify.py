@@ -20,7 +20,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from lsd_core.simulate import SUMMARY_NUMBERS
-from pipeline.build import build_inputs, tir_path
+from pipeline.build import build_inputs, manoeuvre_files, tir_path
 from pipeline.job import storage
 from pipeline.job.identity import code_digest
 from pipeline.results import timeseries_file
@@ -52,6 +52,10 @@ def verify_run(job_dir: Path, tolerance: float) -> tuple[bool, str, float, str]:
     tir_sha = physics["tyre"].pop("tir_sha256")
     if storage.sha256_file(tir_path(physics["tyre"])) != tir_sha:
         return False, "-", math.nan, f"tyre file {physics['tyre']['tir_file']} has changed"
+    for key, path in manoeuvre_files(physics["manoeuvre"]).items():
+        stored_sha = physics["manoeuvre"].pop(f"{key}_sha256", None)  # None: stored before
+        if stored_sha is not None and storage.sha256_file(path) != stored_sha:
+            return False, "-", math.nan, f"manoeuvre file {path} has changed"
     result = build_inputs(OmegaConf.create(physics)).simulate()
     worst, worst_diff = "-", 0.0
     for name, values in result.channels.items():

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -252,3 +253,20 @@ def test_the_track_group_picks_the_circuit_and_the_run_id():
     assert len(lengths) == 2
     assert "Oschersleben" in physics_config(oschersleben)["manoeuvre"]["track_csv"]
     assert run_id(physics_config(brands)) != run_id(physics_config(oschersleben))
+
+
+def test_the_run_id_hashes_the_circuit_files(tmp_path):
+    """A user's circuit: the same config over an edited race line file is another run."""
+    tum = inputs(*LAP).manoeuvre
+    track, line = tmp_path / "track.csv", tmp_path / "line.csv"
+    track.write_bytes(Path(tum.track_csv).read_bytes())
+    line.write_bytes(Path(tum.race_line_csv).read_bytes())
+    files = (f"manoeuvre.track_csv={track}", f"manoeuvre.race_line_csv={line}")
+    before = run_id(physics_config(compose_config(*LAP, *files)))
+    assert run_id(physics_config(compose_config(*LAP, *files))) == before
+    rows = line.read_text().splitlines()
+    k = next(i for i, row in enumerate(rows) if row and not row.startswith("#"))
+    x, y = (float(v) for v in rows[k].split(","))
+    rows[k] = f"{x + 0.01},{y}"  # a centimetre
+    line.write_text("\n".join(rows) + "\n")
+    assert run_id(physics_config(compose_config(*LAP, *files))) != before

@@ -1,7 +1,8 @@
 """Run identity: a short hash of the physics configuration and of the code that simulates it.
 
 run_id = sha256 over the resolved physics groups (vehicle, tyre with the sha256 of its .tir
-file, diff, manoeuvre, driver, solver; not Hydra's paths or the launcher) and over the source
+file, diff, manoeuvre with the sha256 of each data file it names, driver, solver; not Hydra's
+paths or the launcher) and over the source
 of ``lsd_core`` and of ``pipeline/build.py`` (which maps the config to it). Same config and
 same code give the same id; any change to either gives a new one.
 """
@@ -33,7 +34,8 @@ def code_digest() -> str:
 
 def physics_config(cfg: DictConfig, plain: Mapping[str, Any] | None = None
                    ) -> dict[str, Any]:
-    """The resolved physics groups as plain data, unset fields dropped, .tir file hashed.
+    """The resolved physics groups as plain data, unset fields dropped, the .tir file and the
+    manoeuvre's data files hashed (``tir_sha256``, ``<key>_sha256``).
 
     ``plain``: the same config as plain data, unresolved, where the caller has it (the
     project's launcher keeps each job's: :func:`pipeline.launch.launcher.task_plain`). A copy of it
@@ -45,6 +47,8 @@ def physics_config(cfg: DictConfig, plain: Mapping[str, Any] | None = None
     source = cfg if given is None or _interpolated(given) else copy.deepcopy(given)
     physics = {group: build.plain(source[group]) for group in build.PHYSICS_GROUPS}
     physics["tyre"]["tir_sha256"] = file_sha256(build.tir_path(physics["tyre"]))
+    for key, path in build.manoeuvre_files(physics["manoeuvre"]).items():
+        physics["manoeuvre"][f"{key}_sha256"] = file_sha256(path)
     return physics
 
 
