@@ -1,7 +1,7 @@
 """Benchmark suite: ``python benchmarks/bench.py [--quick] [--out DIR]`` (see docs/benchmarks.md).
 
 1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up;
-   and a flying lap of Brands Hatch (VCP), median of 3 after the run that computes the car's
+   and a flying lap of Brands Hatch (VCP), median of 7 after the run that computes the car's
    envelope;
 2. whole process: ``python run.py`` for that run, cold, split into import, composition,
    simulation and storage;
@@ -96,11 +96,11 @@ def single_run() -> dict:
 
 def lap() -> dict:
     """A flying lap of Brands Hatch (VCP): the first run computes the car's envelope, the
-    others (median of 3) reuse it, as the laps of a sweep over differentials do."""
+    others (median of 7) reuse it, as the laps of a sweep over differentials do."""
     from pipeline.build import compose_inputs
 
     inputs = compose_inputs("diff=vcp", "manoeuvre=lap")
-    first_call, wall, _, result = median_runs(inputs, 3)
+    first_call, wall, _, result = median_runs(inputs, 7)
     simulated = result.summary.end_time_s
     return {"simulated_s": simulated, "median_wall_s": wall, "real_time_factor": simulated / wall,
             "first_run_wall_s (with the envelope)": first_call, "steps": result.steps,

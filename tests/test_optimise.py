@@ -199,3 +199,18 @@ def test_each_preset_optimises_each_number_the_way_that_is_better():
         for number, objective in objectives.items():
             assert objective.direction == BETTER[number], (preset, number)
             assert objective.manoeuvre == producers[number], (preset, number)
+
+
+def test_a_lap_study_and_its_report(tmp_path):
+    """optimise_plate_lap: two setups and the open reference on the lap, and the report's
+    section draws the lap time against the lap's tyre work."""
+    study = tmp_path / "lap"
+    optimise(["+experiment=optimise_plate_lap", "hydra.sweeper.n_trials=2",
+              "hydra.sweeper.n_jobs=2", "~optimise.references.plate", "~optimise.references.vc",
+              "~optimise.references.vcp", f"hydra.sweep.dir={study}"], tmp_path)
+    done = trials(study)
+    assert [t["state"] for t in done] == ["COMPLETE"] * 2
+    assert all(90.0 < t["lap_time_s"] < 110.0 and t["lap_tyre_work_j"] > 0 for t in done)
+    page = report_page(study, tmp_path / "report")
+    assert "Setup optimisation: optimise_plate_lap" in page
+    assert "lap_time_s against lap_tyre_work_j" in page

@@ -30,8 +30,11 @@ from pipeline.results import Study
 
 #: Setups listed beside the configured one: the quickest of the Pareto front.
 BEST_SHOWN = 6
-TIME, LIMIT, STABILITY, WORK = ("manoeuvre_time_s", "lateral_acceleration_limit_mps2",
-                                "liftoff_yaw_velocity_ratio", "tyre_work_total_j")
+#: The objectives drawn first against the study's first one, and the one the points are
+#: coloured by, where a study has them (the corner presets' tyre work, skid pan limit and
+#: lift-off reaction).
+WORK, LIMIT, STABILITY = ("tyre_work_total_j", "lateral_acceleration_limit_mps2",
+                          "liftoff_yaw_velocity_ratio")
 
 
 def load(directory: Path) -> tuple[pd.DataFrame, dict, pd.DataFrame] | None:
@@ -51,11 +54,11 @@ def reference_labels(references: pd.DataFrame) -> pd.Series:
     return references.get("label", references.get("reference", pd.Series(dtype=str)))
 
 
-def setups_shown(done: pd.DataFrame, front: set[int], references: pd.DataFrame
-                 ) -> pd.DataFrame:
-    """The reference setups, the configured one (trial 0) and the quickest of the Pareto
-    front, each labelled; trial 0 is named with the reference it equals (same runs) rather
-    than shown twice."""
+def setups_shown(done: pd.DataFrame, front: set[int], references: pd.DataFrame,
+                 primary: str) -> pd.DataFrame:
+    """The reference setups, the configured one (trial 0) and the best of the Pareto front by
+    the ``primary`` objective (the study's first: a time), each labelled; trial 0 is named
+    with the reference it equals (same runs) rather than shown twice."""
     run_ids = [c for c in done.columns if c.startswith("run_id.")]
     refs = references.assign(setup=reference_labels(references))
     trial0 = done[done["trial"] == 0]
@@ -65,7 +68,7 @@ def setups_shown(done: pd.DataFrame, front: set[int], references: pd.DataFrame
         if same.any():
             trial0 = trial0.iloc[0:0]
     # trial 0 is shown once, as the configured setup or as the reference it equals
-    best = done[done["trial"].isin(front - {0})].sort_values(TIME).head(BEST_SHOWN)
+    best = done[done["trial"].isin(front - {0})].sort_values(primary).head(BEST_SHOWN)
     trials = pd.concat([trial0.assign(setup="trial 0 (configured)"),
                         best.assign(setup=[f"trial {n}" for n in best["trial"]])])
     return pd.concat([refs, trials], ignore_index=True)
@@ -118,8 +121,11 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
     params = [c for c in trials.columns if c.startswith("param.")]
     front = {t["trial"] for t in results["pareto_front"]}
     plt = pyplot()
-    # the manoeuvre time against each other objective there is (else against the trial)
-    others = [m for m in (WORK, LIMIT) if m in done] or ["trial"]
+    # the first objective (a time) against each other one there is, but the colour's (else
+    # against the trial)
+    primary, *rest = results["objectives"]
+    others = [m for m in (WORK, LIMIT) if m in rest] + [
+        m for m in rest if m not in (WORK, LIMIT, STABILITY)] or ["trial"]
     fig, axes = plt.subplots(1, len(others), figsize=(5.5 * len(others) + 0.5, 4.2),
                              squeeze=False, constrained_layout=True)
     colour = done.get(STABILITY)
@@ -127,23 +133,23 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
     configured = done[done["trial"] == 0]
     for ax, other in zip(axes[0], others, strict=True):
         shade = {} if colour is None else {"c": colour, "cmap": "viridis_r"}
-        points = ax.scatter(done[other], done[TIME], s=14, **shade)
-        ax.scatter(on_front[other], on_front[TIME], facecolors="none", edgecolors="#d62728",
+        points = ax.scatter(done[other], done[primary], s=14, **shade)
+        ax.scatter(on_front[other], on_front[primary], facecolors="none", edgecolors="#d62728",
                    s=40, lw=0.9, label="Pareto front (all objectives)")
-        ax.scatter(configured[other], configured[TIME], marker="*", s=160, color="black",
+        ax.scatter(configured[other], configured[primary], marker="*", s=160, color="black",
                    label="configured setup (trial 0)")
         placed = references if other in references else references.iloc[0:0]
         for (_, ref), label, marker in zip(placed.iterrows(), reference_labels(placed),
                                            "DsP^v", strict=False):
-            ax.scatter(ref[other], ref[TIME], marker=marker, s=46, facecolors="none",
+            ax.scatter(ref[other], ref[primary], marker=marker, s=46, facecolors="none",
                        edgecolors="black", lw=1.0, label=label)
-        ax.set(xlabel=other, ylabel=f"{TIME} (corner)")
+        ax.set(xlabel=other, ylabel=primary)
         ax.legend(fontsize=7)
     if colour is not None:
         fig.colorbar(points, ax=axes[0].tolist(), label=f"{STABILITY} (lift-off; > 1: tuck-in)")
     fig.suptitle(f"Setup optimisation {results['name']}: {len(done)} trials")
     paths = save(fig, study, out, name)
-    shown = setups_shown(done, front, references)
+    shown = setups_shown(done, front, references, primary)
     columns = ["setup", *params, *results["objectives"]]
     # energies to the joule; times, accelerations and ratios to four decimals
     digits = {**dict.fromkeys(params, 1), **{m: 0 if m.endswith("_j") else 4
@@ -162,10 +168,12 @@ def optimise_section(study: Study, directory: Path, out: Path, name: str) -> Sec
             + html_table(columns, table_cells(shown[columns], digits))
             + "<p>Which parameters matter (Optuna's importance, per objective):</p>"
             + html_table(["parameter", *weights.columns], rows)
-            + figure_html(out, name, "Manoeuvre time against the tyres' frictional work (a) "
-                          "and the skid pan limit (b), each trial coloured by its lift-off "
-                          "yaw velocity ratio; red rings: the Pareto front over all objectives; "
-                          "star: the configured setup; open markers: the reference setups.")
+            + figure_html(out, name, f"{primary} against "
+                          + " and ".join(others) + (
+                              ", each trial coloured by its lift-off yaw velocity ratio"
+                              if colour is not None else "")
+                          + "; red rings: the Pareto front over all objectives; star: the "
+                          "configured setup; open markers: the reference setups.")
             + f"<h3>The runs of {html.escape(results['name'])}</h3><p>Each setup's stored "
             "run of each manoeuvre, "
             + (f"in {html.escape(str(store))}" if store else
