@@ -161,6 +161,8 @@ def manoeuvre_from_config(node: DictConfig | dict[str, Any]) -> Manoeuvre:
     cls = _kind(values, "manoeuvre", MANOEUVRES)
     own = {k: values.pop(k) for k in _field_names(cls) if k in values}
     own.update({key: str(path) for key, path in manoeuvre_files(node).items()})
+    for key in cls.files:  # a stored config's hash of the file (pipeline.job.identity)
+        values.pop(f"{key}_sha256", None)
     known = {n for model in MANOEUVRES.values() for n in _field_names(model)}
     _refuse_leftovers(values, "manoeuvre", known, cls.kind)
     return _take(cls, own, "manoeuvre", f" for manoeuvre kind {cls.kind!r}")

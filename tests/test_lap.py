@@ -27,6 +27,8 @@ from lsd_core.vehicle import (
 )
 from pipeline.build import compose_config
 from pipeline.job.identity import physics_config, run_id
+from pipeline.job.run import stored_run
+from pipeline.verify import verify_run
 
 LAP = ("manoeuvre=lap",)
 
@@ -256,17 +258,23 @@ def test_the_track_group_picks_the_circuit_and_the_run_id():
 
 
 def test_the_run_id_hashes_the_circuit_files(tmp_path):
-    """A user's circuit: the same config over an edited race line file is another run."""
+    """A user's circuit: the same config over an edited race line file is another run, and
+    verify says the stored run's file has changed."""
     tum = inputs(*LAP).manoeuvre
     track, line = tmp_path / "track.csv", tmp_path / "line.csv"
     track.write_bytes(Path(tum.track_csv).read_bytes())
     line.write_bytes(Path(tum.race_line_csv).read_bytes())
     files = (f"manoeuvre.track_csv={track}", f"manoeuvre.race_line_csv={line}")
+    physics = physics_config(compose_config(*LAP, *files, "manoeuvre.time_limit_s=2"))
     before = run_id(physics_config(compose_config(*LAP, *files)))
     assert run_id(physics_config(compose_config(*LAP, *files))) == before
+    stored_id, _, _ = stored_run(physics, tmp_path / "store")  # a short run: stored, failed
+    assert verify_run(tmp_path / "store" / stored_id, 0.0)[0]
     rows = line.read_text().splitlines()
     k = next(i for i, row in enumerate(rows) if row and not row.startswith("#"))
     x, y = (float(v) for v in rows[k].split(","))
     rows[k] = f"{x + 0.01},{y}"  # a centimetre
     line.write_text("\n".join(rows) + "\n")
     assert run_id(physics_config(compose_config(*LAP, *files))) != before
+    ok, _, _, note = verify_run(tmp_path / "store" / stored_id, 0.0)
+    assert not ok and note == f"manoeuvre file {line} has changed"
