@@ -45,8 +45,10 @@ holds the tyres near their peak braking slip instead of locking them (a racing d
 threshold braking); ``brake_slip_saturation`` false turns it off, leaving the wheels free to
 lock as a car without ABS does under a full pedal.
 
-The driver runs once per integration step on the state at the step's start (a sampled
-controller) and its commands are held over the step.
+The driver is a sampled controller: it runs every ``sample_time_s`` (a whole number of
+integration steps; 0: every step) on the state at the start of its sample, and its commands
+are held until the next, so the integration step can be refined without changing the
+controller (the plant's convergence is then the integrator's alone).
 """
 
 from __future__ import annotations
@@ -122,6 +124,8 @@ class DriverParams:
     # the runs stored before the driver braked have no such keys (none of them braked)
     brake_slip_saturation: bool = True
     brake_slip_saturation_gain: float = 1.0
+    # the runs stored before the driver had its own sample time were sampled every step (0)
+    sample_time_s: float = 0.0
 
     prefix: ClassVar[str] = "driver"
 
@@ -146,6 +150,7 @@ class DriverParams:
             "brake_slip_saturation_gain": (0.0, 1000.0, False, False, ""),
             "upshift_rpm": (0.0, 30000.0, True, False, "rpm"),
             "downshift_rpm": (0.0, 30000.0, True, False, "rpm"),
+            "sample_time_s": (0.0, 0.1, False, False, "s (0: every integration step)"),
         })
         window = tuple(float(t) for t in self.feedforward_window_s)
         if len(window) != 2 or not 0.0 <= window[0] < window[1] <= 5.0:

@@ -289,11 +289,13 @@ class SimulationResult:
 
 
 class Stepping(NamedTuple):
-    """Fixed step and logging of the compiled loop."""
+    """Fixed step, logging and the driver's sampling (every ``driver_every`` steps) of the
+    compiled loop."""
 
     dt_s: float
     log_every: int
     max_steps: int
+    driver_every: int
 
 
 class Start(NamedTuple):
@@ -625,8 +627,9 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     end = RUNNING
     finish_time, peak_ay, limit_ay, max_error = math.nan, 0.0, math.nan, 0.0
     # slip state for the first throttle sample
-    derivatives(car, tyre, diff, state, Commands(state[STEER], 0.0, 0.0, car.overall_ratios[
-        start.gear], math.nan), mode, work.k1, aux)
+    driven = Commands(state[STEER], 0.0, 0.0, car.overall_ratios[start.gear], math.nan)
+    cut = 0.0
+    derivatives(car, tyre, diff, state, driven, mode, work.k1, aux)
     n_eval = 1
     step = 0
     for step in range(stepping.max_steps + 1):
@@ -663,16 +666,17 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
             finish_time = t_prev + dt * (total_length - s_prev) / (s - s_prev)
         if end != RUNNING:
             break
-        commands, new_memory, cut = _driver_step(
-            path, gains, car, tyre, state, aux,
-            DriverTask(where, target, target_rate, t >= man.release_time_s, man.holds_gear,
-                       man.brakes), dt, memory)
+        if step % stepping.driver_every == 0:  # a driver sample; held between them
+            driven, new_memory, cut = _driver_step(
+                path, gains, car, tyre, state, aux,
+                DriverTask(where, target, target_rate, t >= man.release_time_s,
+                           man.holds_gear, man.brakes), dt * stepping.driver_every, memory)
+            if new_memory.gear != memory.gear:
+                n_events = _record(events, n_events, t, EV_GEAR, new_memory.gear + 1)
+            memory = new_memory
         clutch = _clutch_step(diff, state, aux, clutch, dt)
-        commands = Commands(commands.steer_rad, commands.throttle, commands.brake,
-                            commands.overall_ratio, clutch)
-        if new_memory.gear != memory.gear:
-            n_events = _record(events, n_events, t, EV_GEAR, new_memory.gear + 1)
-        memory = new_memory
+        commands = Commands(driven.steer_rad, driven.throttle, driven.brake,
+                            driven.overall_ratio, clutch)
         new_mode, evaluations = _lock_step(car, tyre, diff, state, commands, mode, work)
         n_eval += evaluations
         if aux[A_AXLES_LIFTED] >= 2.0:
@@ -771,6 +775,19 @@ def end_reason(end: int, manoeuvre: Manoeuvre, end_s_m: float = math.nan) -> str
     return reason
 
 
+def driver_steps(driver: DriverParams, solver: SolverParams) -> int:
+    """The integration steps between the driver's samples: its sample time over the step (1
+    for a sample time of 0); a ParameterError unless it is a whole number of steps."""
+    if driver.sample_time_s == 0.0:
+        return 1
+    steps = round(driver.sample_time_s / solver.dt_s)
+    if steps < 1 or abs(steps * solver.dt_s - driver.sample_time_s) > 1e-9 * solver.dt_s:
+        raise ParameterError("driver.sample_time_s", driver.sample_time_s,
+                             f"must be a whole number of integration steps (solver.dt_s="
+                             f"{solver.dt_s:g} s)")
+    return steps
+
+
 def loop_compiled() -> bool:
     """Whether the simulation's compiled loop is ready (compiled here or in numba's cache):
     else the next run compiles it first, one to two minutes on one core."""
@@ -800,7 +817,8 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
                    np.zeros((MAX_EVENTS, 3)))
     (end, steps, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay,
      max_error, end_s) = _run(car, tyre.coefficients, diff_model, manoeuvre.path(), driver.gains(),
-                       man, Stepping(solver.dt_s, solver.log_every, max_steps), start, out)
+                       man, Stepping(solver.dt_s, solver.log_every, max_steps,
+                                     driver_steps(driver, solver)), start, out)
     wall = time.perf_counter() - wall
     ok = end in OK_ENDS
     channels = {c.name: out.log[:n_log, k].astype(c.dtype) for k, c in enumerate(CHANNELS)}

@@ -311,6 +311,8 @@ MUTATIONS = [
              "arc = (np.arange(path.s0_m.size) - before) % circuit.length_m.size",
              "arc = (np.arange(path.s0_m.size) - before - 1) % circuit.length_m.size",
              ("tests/test_lap.py",)),
+    Mutation("driver sampled every step", "driver: sampled controller", S,
+             "    return steps\n", "    return 1\n", ("tests/test_lap.py",)),
     Mutation("shift without neutral", "gear choice", S,
              "ratio = 0.0 if shift_left > 0.0 else car.overall_ratios[gear]",
              "ratio = car.overall_ratios[gear]", ("tests/test_gears.py",)),

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
@@ -13,7 +13,7 @@ from lsd_core.channels import NAMES as CHANNELS
 from lsd_core.differential import STUCK
 from lsd_core.differentials import KINDS
 from lsd_core.params import ParameterError
-from lsd_core.simulate import SolverParams, Workspace, _rk4_step
+from lsd_core.simulate import SolverParams, Workspace, _rk4_step, driver_steps
 from lsd_core.units import GRAVITY_MPS2
 from lsd_core.vehicle import (
     N_AUX,
@@ -253,6 +253,20 @@ def test_solver_settings_are_checked():
         SolverParams(dt_s=0.0, log_interval_s=0.01)
     with pytest.raises(ParameterError, match=r"solver.log_interval_s=0.0105: must be a whole"):
         SolverParams(dt_s=0.001, log_interval_s=0.0105)
+
+
+def test_the_driver_samples_at_its_own_rate():
+    """A whole number of steps between samples (every step for 0); else one line naming the
+    key, from a run too."""
+    driver = inputs().driver
+    solver = SolverParams(dt_s=0.00125, log_interval_s=0.01)
+    assert driver_steps(driver, solver) == 2  # 2.5 ms over 1.25 ms
+    assert driver_steps(replace(driver, sample_time_s=0.0), solver) == 1
+    with pytest.raises(ParameterError, match=r"^driver.sample_time_s=0.003: must be a whole "
+                                             r"number of integration steps \(solver.dt_s="):
+        driver_steps(replace(driver, sample_time_s=0.003), solver)
+    with pytest.raises(ParameterError, match=r"^driver.sample_time_s=0.001: must be a whole"):
+        inputs("solver.dt_s=0.0025", "driver.sample_time_s=0.001").simulate()
 
 
 @pytest.mark.parametrize(("overrides", "message"), [

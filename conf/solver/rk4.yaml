@@ -1,7 +1,10 @@
-# Fixed-step classical Runge-Kutta (see lsd_core/simulate.py for the stability argument).
-# 2.5 ms is converged: against 0.25 ms the corner time is off by < 0.03 ms and the peak
-# lateral acceleration by < 0.001 m/s^2; results are unchanged to 0.1 ms and 0.001 m/s^2
-# from 2 to 4 ms and first move at 5 ms (skid pan limit, open diff: -0.04 m/s^2), so the
-# default keeps a factor 2 from there (benchmarks/ has the curve).
+# Fixed-step classical Runge-Kutta (see lsd_core/simulate.py for the stability argument),
+# the driver sampled at its own rate (driver.sample_time_s). Against the same configs at
+# 0.25 ms (python -m pipeline.accuracy, docs/benchmarks.md) 1,403 of the 1,414 numbers of the
+# paper study, the standard tests and the laps are within the budget at 2.5 ms (times 1 ms,
+# lateral accelerations 0.01 m/s^2, characteristic values 0.5 %); outside it: the open and
+# plate cars' skid pan and steady circle limits (0.01-0.07 m/s^2: the inner front nearly
+# unloaded, spinning), the controlled clutch's split-friction time (2.8 ms) and three laps
+# (1.4-4.7 ms: the Torsen at Brands Hatch, the open and VC cars at Oschersleben).
 dt_s: 0.0025           # integration step
 log_interval_s: 0.01   # time-series rate, 100 Hz (every 4th step): smooth figures, small files

@@ -1,0 +1,53 @@
+"""The numerics' accuracy budget (pipeline/accuracy.py) on a sample of its cases: each run at
+its configured step against the stored reference numbers of the same config at 0.25 ms.
+
+Not a physics test: the reference is this car's own outputs, recomputed with
+``python -m pipeline.accuracy --write`` after a change of physics or defaults (never after a
+change of numerics, which this holds to the budget); ``python -m pipeline.accuracy`` prints
+every case.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from pipeline import accuracy
+
+#: A case of each manoeuvre; the open and plate cars' skid pan and steady circle limits (the
+#: inner rear in the air, the inner front at 800 N spinning under the slip saturation) are
+#: outside the budget at 2.5 ms (docs/benchmarks.md: the accuracy table).
+SAMPLE = ["corner vcp 27.5", "corner open 15", "liftoff open 12 0", "split_mu open",
+          "braking open 0.3", "lap brands_hatch vcp", "steady_circle vcp",
+          pytest.param("skidpan open", marks=pytest.mark.xfail(
+              strict=True, reason="the open car's limit, its inner front at 800 N spinning, "
+                                  "moves 0.07 m/s^2 from 2.5 to 0.25 ms"))]
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return accuracy.load_reference()
+
+
+def test_the_reference_is_of_every_case_at_the_fine_step(reference):
+    assert reference["dt_s"] == accuracy.REFERENCE_DT_S
+    assert set(reference["cases"]) == {c.name for c in accuracy.cases()}
+    assert all(len(numbers) == len(accuracy.NUMBERS[c.manoeuvre])
+               for c in accuracy.cases() for numbers in [reference["cases"][c.name]])
+
+
+@pytest.mark.parametrize("name", SAMPLE)
+def test_a_case_is_within_its_budget(reference, name):
+    case = next(c for c in accuracy.cases() if c.name == name)
+    judged = accuracy.judge(case, reference["cases"][name])
+    assert not all(math.isnan(j.value) for j in judged)  # a run that finished
+    assert [j.name for j in judged if not j.ok] == []
+
+
+def test_the_budget():
+    """1 ms for a time, 0.01 m/s^2 for a lateral limit, else 0.5 % with a floor of 0.002."""
+    assert accuracy.allowed("lap_time_s", 97.0) == 1e-3
+    assert accuracy.allowed("lateral_acceleration_limit_mps2", 15.0) == 0.01
+    assert accuracy.allowed("liftoff_yaw_velocity_ratio", 1.04) == pytest.approx(0.0052)
+    assert accuracy.allowed("liftoff_sideslip_change_rad", -0.005) == 0.002
