@@ -46,9 +46,9 @@ threshold braking); ``brake_slip_saturation`` false turns it off, leaving the wh
 lock as a car without ABS does under a full pedal.
 
 The driver is a sampled controller: it runs every ``sample_time_s`` (a whole number of
-integration steps; 0: every step) on the state at the start of its sample, and its commands
-are held until the next, so the integration step can be refined without changing the
-controller (the plant's convergence is then the integrator's alone).
+integration steps; 0, the default: every step) on the state at the start of its sample, and
+its commands are held until the next; given a time, the integration step can be refined
+without changing the controller (the car's convergence is then the integrator's alone).
 """
 
 from __future__ import annotations

@@ -1,5 +1,7 @@
 """The numerics' accuracy budget: every run of the paper study, the standard tests and the lap
-against a reference solution, the same config integrated at ``REFERENCE_DT_S``.
+against a reference solution, the same config integrated at ``REFERENCE_DT_S`` with its driver
+sampled as at its configured step (``driver.sample_time_s``: the car refined, not the
+controller).
 
 ``python -m pipeline.accuracy`` runs every case at its configured numerics and prints each
 number against the stored reference (``pipeline/reference/numerics_reference.json``) and its
@@ -88,10 +90,14 @@ def allowed(name: str, reference: float) -> float:
 
 
 def numbers(case: Case, dt_s: float | None = None) -> dict[str, float]:
-    """A case's judged numbers, at the configured step or at ``dt_s`` (its log every step
-    that divides the configured log interval); NaN for a failed run's."""
-    extra = () if dt_s is None else (f"solver.dt_s={dt_s}",)
-    summary = compose_inputs(*case.overrides, *extra).simulate().summary
+    """A case's judged numbers, at the configured step or at ``dt_s`` with the driver
+    sampled as configured; NaN for a failed run's."""
+    inputs = compose_inputs(*case.overrides)
+    if dt_s is not None:
+        sample_s = inputs.driver.sample_time_s or inputs.solver.dt_s
+        inputs = compose_inputs(*case.overrides, f"solver.dt_s={dt_s}",
+                                f"driver.sample_time_s={sample_s}")
+    summary = inputs.simulate().summary
     return {name: float(getattr(summary, name)) if summary.status == "ok" else math.nan
             for name in NUMBERS[case.manoeuvre]}
 

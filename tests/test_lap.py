@@ -182,12 +182,16 @@ def test_the_lap_balances_its_energy(lap):
         0.0, abs=0.01 * engine)
 
 
-def test_halving_the_step_moves_the_lap_time_by_under_1_ms(lap):
-    """The driver sampled at its own rate, a finer step refines the car alone: the lap time
-    moves by less than the numerics' budget (1 ms; pipeline.accuracy)."""
+def test_halving_the_step_moves_the_lap_time_by_under_5_ms(lap):
+    """With the driver running every step, halving the step moves the lap time by less than
+    5 ms; with it sampled every 2.5 ms still, the car alone refined, by less than the
+    numerics' budget (1 ms; pipeline.accuracy)."""
     halved = inputs(*LAP, "solver.dt_s=0.00125").simulate().summary
-    assert halved.status == "ok"
-    assert abs(halved.lap_time_s - lap.summary.lap_time_s) < 0.001
+    pinned = inputs(*LAP, "solver.dt_s=0.00125", "driver.sample_time_s=0.0025"
+                    ).simulate().summary
+    assert halved.status == pinned.status == "ok"
+    assert abs(halved.lap_time_s - lap.summary.lap_time_s) < 0.005
+    assert abs(pinned.lap_time_s - lap.summary.lap_time_s) < 0.001
 
 
 def test_an_axle_beyond_an_edge_is_off_the_track():

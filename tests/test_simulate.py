@@ -260,8 +260,8 @@ def test_the_driver_samples_at_its_own_rate():
     key, from a run too."""
     driver = inputs().driver
     solver = SolverParams(dt_s=0.00125, log_interval_s=0.01)
-    assert driver_steps(driver, solver) == 2  # 2.5 ms over 1.25 ms
-    assert driver_steps(replace(driver, sample_time_s=0.0), solver) == 1
+    assert driver.sample_time_s == 0.0 and driver_steps(driver, solver) == 1  # the default
+    assert driver_steps(replace(driver, sample_time_s=0.0025), solver) == 2
     with pytest.raises(ParameterError, match=r"^driver.sample_time_s=0.003: must be a whole "
                                              r"number of integration steps \(solver.dt_s="):
         driver_steps(replace(driver, sample_time_s=0.003), solver)
