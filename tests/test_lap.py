@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from helpers import car_constants, inputs
 
+from lsd_core.differential import LEFT_FASTER
 from lsd_core.driver import pedal_feedforward
 from lsd_core.manoeuvre import ManoeuvreModel
 from lsd_core.manoeuvres.lap import car_envelope, crossing_times_s
@@ -20,10 +21,21 @@ from lsd_core.speed_profile import envelope, lap_time_s, speed_profile
 from lsd_core.track import TRACK_COLUMNS, edge_room, read_samples
 from lsd_core.units import GRAVITY_MPS2
 from lsd_core.vehicle import (
+    A_TBIAS,
+    A_TROAD,
+    DRIVELINE_LOSS,
+    ENGINE_WORK,
+    N_AUX,
+    N_STATE,
+    W_FL,
+    W_FR,
+    Commands,
     aero_drag_n,
     case_torque_nm,
+    derivatives,
     engine_torque_nm,
     rolling_resistance_force_n,
+    steady_straight_state,
 )
 from pipeline.build import compose_config
 from pipeline.job.identity import physics_config, run_id
@@ -180,6 +192,30 @@ def test_the_lap_balances_its_energy(lap):
     assert over_lap("driveline_loss_j") > 0.02 * engine  # the 0.95 gearbox and more
     assert engine - spent - (kinetic_j(ends[1]) - kinetic_j(ends[0]) - steps) == pytest.approx(
         0.0, abs=0.01 * engine)
+
+
+def test_the_driveline_loss_is_what_the_wheels_do_not_get():
+    """At a slipping plate differential on full throttle, the crank's power less the loss is
+    what the two driven wheels take from the differential (each side's torque from its
+    wheel's equation, J_w dw/dt - T_road) and the engine's inertia; the differential's
+    friction, T_b (w_left - w_right) / 2, is part of the loss."""
+    run = inputs("diff=plate")
+    car, tyre, diff = car_constants(run), run.tyre.coefficients, run.diff.model()
+    ratio = car.overall_ratios[2]
+    state, _ = steady_straight_state(car, run.tyre, 25.0, ratio)
+    state[W_FL] += 5.0  # the left wheel spinning ahead
+    dstate, aux = np.zeros(N_STATE), np.zeros(N_AUX)
+    derivatives(car, tyre, diff, state, Commands(0.0, 1.0, 0.0, ratio, math.nan), LEFT_FASTER,
+                dstate, aux)
+    case = 0.5 * (state[W_FL] + state[W_FR])
+    crank = engine_torque_nm(car, ratio * case, 1.0) * ratio * case
+    wheels = sum((car.wheel_inertia_kgm2 * dstate[W_FL + i] - aux[A_TROAD + i])
+                 * state[W_FL + i] for i in (0, 1))
+    engine = car.engine_inertia_kgm2 * ratio**2 * 0.5 * (dstate[W_FL] + dstate[W_FR]) * case
+    assert dstate[ENGINE_WORK] == pytest.approx(crank, rel=1e-12)
+    assert dstate[DRIVELINE_LOSS] == pytest.approx(crank - wheels - engine, rel=1e-9)
+    friction = 0.5 * aux[A_TBIAS] * (state[W_FL] - state[W_FR])
+    assert 0.0 < friction < dstate[DRIVELINE_LOSS]  # the gearbox takes the rest
 
 
 def test_halving_the_step_moves_the_lap_time_by_under_5_ms(lap):
