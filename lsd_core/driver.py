@@ -77,6 +77,13 @@ from lsd_core.vehicle import (
 JUDGED_LOAD_SHARE = 0.25
 
 
+@jit
+def judges_wheel(fz_n: float, axle_fz_n: float) -> bool:
+    """Whether the brake slip saturation judges a wheel of load ``fz_n`` on an axle carrying
+    ``axle_fz_n``: at least ``JUDGED_LOAD_SHARE`` of the axle's mean load."""
+    return fz_n >= 0.5 * JUDGED_LOAD_SHARE * axle_fz_n
+
+
 class DriverGains(NamedTuple):
     """The driver as the compiled loop reads it (SI units), from :meth:`DriverParams.gains`."""
 

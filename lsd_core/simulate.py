@@ -87,10 +87,10 @@ from lsd_core.differential import (
     next_lock_mode,
 )
 from lsd_core.driver import (
-    JUDGED_LOAD_SHARE,
     DriverGains,
     DriverParams,
     front_slip_limited_steer_rad,
+    judges_wheel,
     path_steer_rad,
     pedal_feedforward,
     select_gear,
@@ -545,7 +545,7 @@ def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, st
         for i in range(4):
             pair = aux[A_FZ + (i & 2)] + aux[A_FZ + (i & 2) + 1]
             slip = -_slip_over_peak(car, tyre, aux, i)
-            if aux[A_FZ + i] >= 0.5 * JUDGED_LOAD_SHARE * pair and slip > braking:
+            if judges_wheel(aux[A_FZ + i], pair) and slip > braking:
                 worst, braking = i, slip
         road = car.road_friction_scale[worst] ** 2
         brake_saturation, brake_scale = slip_saturation_scale(

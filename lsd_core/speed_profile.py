@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 
 from lsd_core.compiled import jit
-from lsd_core.driver import JUDGED_LOAD_SHARE
+from lsd_core.driver import judges_wheel
 from lsd_core.tyre import MagicFormula, peak_friction_scalar
 from lsd_core.vehicle import (
     AXF,
@@ -230,10 +230,12 @@ def brakes_hold(car: VehicleConstants, p, speed_mps: float, lateral_mps2: float,
                 decel_mps2: float, resistance_n: float, front_share: float) -> bool:
     """Whether the car brakes at ``decel_mps2`` in a steady turn of ``lateral_mps2`` (tyre
     coefficients ``p``): at the loads that gives, the brake force m d less ``resistance_n``,
-    split by ``front_share`` and equally across each axle, keeps every wheel carrying
-    ``JUDGED_LOAD_SHARE`` of its axle's mean load within the braking grip its side force
-    leaves it (each tyre of an axle at the same fraction of its peak side force, the axle
-    carrying its share of m a_y), the lighter wheels giving at most theirs."""
+    split by ``front_share`` and equally across each axle, keeps every wheel the driver
+    judges (:func:`lsd_core.driver.judges_wheel`) within the braking grip its side force
+    leaves it on its friction ellipse, mu_x F_z sqrt(1 - u^2) (Milliken and Milliken, *Race
+    Car Vehicle Dynamics*, Ch. 2; each tyre of an axle at the same fraction u of its peak
+    side force, the axle carrying its share of m a_y), the lighter wheels giving at most
+    theirs."""
     loads = np.empty(4)
     if not _steady_loads(car, speed_mps, -decel_mps2, lateral_mps2, loads):
         return False
@@ -256,7 +258,7 @@ def brakes_hold(car: VehicleConstants, p, speed_mps: float, lateral_mps2: float,
         for i in (first, first + 1):
             grip[i] *= math.sqrt(1.0 - used * used)
             share[i] = 0.5 * (front_share if axle == 0 else 1.0 - front_share)
-            if share[i] > 0.0 and loads[i] >= 0.5 * JUDGED_LOAD_SHARE * pair:
+            if share[i] > 0.0 and judges_wheel(loads[i], pair):
                 most = min(most, grip[i] / share[i])
     given = 0.0
     for i in range(4):

@@ -300,7 +300,7 @@ MUTATIONS = [
              "grip[i] *= 1.0", ("tests/test_speed_profile.py",)),
     Mutation("braking in a turn judges the outer wheels only",
              "quasi-steady envelope: braking", "lsd_core/speed_profile.py",
-             "if share[i] > 0.0 and loads[i] >= 0.5 * JUDGED_LOAD_SHARE * pair:",
+             "if share[i] > 0.0 and judges_wheel(loads[i], pair):",
              "if share[i] > 0.0 and loads[i] >= 0.5 * pair:", ("tests/test_speed_profile.py",)),
     Mutation("engine-limited drive without the rotating parts", "quasi-steady envelope: drive",
              "lsd_core/speed_profile.py",
