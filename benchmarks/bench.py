@@ -1,7 +1,9 @@
-"""Benchmark suite: ``python benchmarks/bench.py [--quick] [--out DIR]`` (see docs/benchmarks.md).
+"""Benchmark suite: ``python benchmarks/bench.py [--quick] [--out DIR] [--against CHECKOUT]``
+(see docs/benchmarks.md).
 
-1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up;
-   and a flying lap of Brands Hatch (VCP), median of 7 after the run that computes the car's
+1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up
+   (with ``--against``, also in another checkout of the project, the two interleaved); and a
+   flying lap of Brands Hatch (VCP), median of 7 after the run that computes the car's
    envelope;
 2. whole process: ``python run.py`` for that run, cold, split into import, composition,
    simulation and storage;
@@ -79,6 +81,35 @@ def median_runs(inputs, n: int) -> tuple[float, float, object, object]:
         result = inputs.simulate()
         walls.append(result.summary.sim_wall_time_s)
     return first_call, statistics.median(walls), first, result
+
+
+SINGLE = r"""
+import json, statistics
+from pipeline.build import compose_inputs
+inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
+inputs.simulate()
+walls = [inputs.simulate().summary.sim_wall_time_s for _ in range(7)]
+print(json.dumps({"median_wall_s": statistics.median(walls), "dt_s": inputs.solver.dt_s}))
+"""
+
+
+def against(old_root: Path, rounds: int = 5) -> dict:
+    """The single run's median of 7 in this checkout and in ``old_root`` (another checkout of
+    the project, e.g. ``git worktree add /tmp/old <commit>``), each in its own process, the
+    two interleaved ``rounds`` times, so both see the machine's same phases."""
+    walls: dict[str, list[float]] = {"this": [], "old": []}
+    steps: dict[str, float] = {}
+    for _ in range(rounds):
+        for name, root in (("old", old_root), ("this", ROOT)):
+            done = subprocess.run([PY, "-c", SINGLE], cwd=root, capture_output=True, text=True,
+                                  env={**os.environ, "PYTHONPATH": str(root)}, check=True)
+            row = json.loads(done.stdout.splitlines()[-1])
+            walls[name].append(row["median_wall_s"])
+            steps[name] = row["dt_s"]
+    return {f"{name} (dt {steps[name] * 1e3:g} ms) median of 7, each round_ms":
+            [round(w * 1e3, 2) for w in values] for name, values in walls.items()} | {
+        "old / this, round by round": [round(o / t, 2) for o, t in zip(
+            walls["old"], walls["this"], strict=True)]}
 
 
 def single_run() -> dict:
@@ -248,8 +279,8 @@ def accuracy() -> list[dict]:
     from pipeline.build import compose_inputs
 
     rows = []
-    for dt in (0.005, 0.004, 0.0025, 0.002, 0.00125, 0.001, 0.0005, 0.00025):
-        log = "0.02" if dt == 0.004 else "0.01"
+    for dt in (0.01, 0.0075, 0.005, 0.0025, 0.00125, 0.0005, 0.00025):
+        log = "0.015" if dt == 0.0075 else "0.01"
         inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5", f"solver.dt_s={dt}",
                                 f"solver.log_interval_s={log}")
         inputs.simulate()
@@ -269,8 +300,8 @@ def markdown(results: dict) -> str:
     lines = [f"Machine: {results['machine']['cpu']}, {results['machine']['cores']} cores, "
              f"Python {results['machine']['python']}, numba "
              f"{results['machine']['packages']['numba']}; {results['machine']['date_utc']}.", ""]
-    for section in ("single_run", "lap", "step_costs", "whole_process", "sweeps", "scale",
-                    "optimisation"):
+    for section in ("single_run", "against", "lap", "step_costs", "whole_process", "sweeps",
+                    "scale", "optimisation"):
         if section in results:
             lines += [f"**{section.replace('_', ' ')}**", "", "| quantity | value |",
                       "|---|---|"]
@@ -290,6 +321,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="skip the 1,000-run sweep")
     parser.add_argument("--out", type=Path, default=ROOT / "outputs" / "benchmarks")
+    parser.add_argument("--against", type=Path, metavar="CHECKOUT",
+                        help="also time the single run in another checkout (same machine "
+                             "phases: the two interleaved)")
     args = parser.parse_args()
     sys.path.insert(0, str(ROOT))
     results: dict = {"machine": machine()}
@@ -300,6 +334,9 @@ def main() -> None:
                           ("sweeps", lambda: sweeps(tmp)), ("accuracy", accuracy)):
             results[name] = run()
             print(name, json.dumps(results[name], indent=1, default=str), flush=True)
+        if args.against:
+            results["against"] = against(args.against.resolve())
+            print("against", json.dumps(results["against"], indent=1), flush=True)
         if not args.quick:
             results["scale"] = scale(tmp)
             print("scale", json.dumps(results["scale"], indent=1), flush=True)

@@ -1,7 +1,9 @@
 """Run a manoeuvre: fixed-step integration of the car, driver and differential.
 
-Scheme: classical 4th-order Runge-Kutta with a fixed step (default 2.5 ms, conf/solver).
-Deterministic: the same inputs give the same bits. Per step, in this order:
+Scheme: 4th-order Runge-Kutta with a fixed step (each manoeuvre's, conf/solver): classical
+RK4, but a lagging slip whose decay is too fast for it is stepped by its exponential on the
+same stages (ETDRK4, :func:`_rk4_step`). Deterministic: the same inputs give the same bits.
+Per step, in this order:
 
 1. the driver samples the state (path preview, PI throttle with slip saturation on the
    previous step's slip, gear) and its commands are held over the step;
@@ -10,14 +12,16 @@ Deterministic: the same inputs give the same bits. Per step, in this order:
    it changes, or the wheel speeds are merged on sticking, the derivative is evaluated again);
 3. the four RK4 stages are taken with that mode held, so the mode never chatters inside a step.
 
-Why it is stable: the stiffest modes are the wheel-spin modes, with time constant
-J_w V / (K_x R^2) (a few ms at the manoeuvres' speeds for these tyres, shorter at low speed
-and high load; near the force peak the slip stiffness, and with it the mode's stiffness,
-falls), to be kept inside RK4's stability limit |lambda dt| < 2.78; lock-up is a mode switch,
-not a stiff spring, so a locked pair adds no stiff mode; the steering lag (30 ms) and the
-load-transfer filters (20 ms) are slow by comparison. Empirically the corner and skid pan
-results do not change between 2 and 4 ms and first move at 5 ms; the default 2.5 ms keeps a
-factor 2 from there. The tests check step convergence.
+Why it is stable: the stiffest modes are the lagging slips' decay, rate |Vcx| / sigma (120 1/s
+at 28 m/s on a loaded slick, 560 1/s on a wheel near lift-off, where the relaxation length
+is at its floor), and the wheel-spin modes, time constant J_w V / (K_x R^2), to be kept
+inside RK4's stability limit |lambda dt| < 2.78. A decay past r dt = 2 is integrated exactly
+(its exponential), so it does not bound the step; lock-up is a mode switch, not a stiff spring,
+so a locked pair adds no stiff mode; the steering lag (30 ms) and the load-transfer filters
+(20 ms) are slow by comparison. Classical RK4 alone went unstable on the lifted wheel's lag
+above 5 ms at 28 m/s; now the corner's results stay within the accuracy budget to 7.5 ms and
+the default 5 ms keeps a margin from there (pipeline.accuracy holds every manoeuvre's step to
+the budget). The tests check step convergence.
 
 Runs end with status ``ok`` (corner finished, skid pan limit reached) or ``failed`` with a
 reason (path error exceeded, spin, non-finite state, time limit, path end), never a hang: the
@@ -117,6 +121,7 @@ from lsd_core.vehicle import (
     A_FY,
     A_FZ,
     A_KAPPA,
+    A_LAG_RATE,
     A_MDIFF,
     A_MTOTAL,
     A_TBIAS,
@@ -125,6 +130,7 @@ from lsd_core.vehicle import (
     A_TROAD,
     BRAKE_WORK,
     ENGINE_WORK,
+    KAPPA_FL,
     N_AUX,
     N_STATE,
     PHI,
@@ -325,6 +331,7 @@ class Workspace(NamedTuple):
     stage: np.ndarray
     aux: np.ndarray
     stage_aux: np.ndarray
+    lag: np.ndarray  # the four lagging slips' step coefficients (rows L_RATE..L_STAGE2)
 
 
 class DriverState(NamedTuple):
@@ -589,22 +596,86 @@ def _lock_step(car: VehicleConstants, tyre, diff: DiffModel, state, commands: Co
     return new_mode, 2
 
 
+#: r dt above which a lagging slip's decay is integrated exactly (:func:`_lag_coefficients`);
+#: at and below it classical RK4, stable to 2.78 and more accurate there, as it has no
+#: exponentials whose differences cancel.
+LAG_FACTOR_FROM = 2.0
+# rows of the lagging slips' step coefficients (Workspace.lag)
+L_RATE, L_E2, L_E, L_Q, L_F1, L_F2, L_F3, L_STAGE2 = range(8)
+
+
+@jit_inline
+def _lag_coefficients(lag: np.ndarray, rate_per_s: float, j: int, dt_s: float) -> None:
+    """The step's coefficients of lagging slip ``j`` of decay rate r (1/s) into column j of
+    ``lag``: those of ETDRK4 (S. M. Cox and P. C. Matthews, "Exponential time differencing for
+    stiff systems", J. Comput. Phys. 176, 2002, Eqs. 26-29) with L = -r, classical RK4's when r
+    dt is at most :data:`LAG_FACTOR_FROM` (r = 0: E = 1, Q = dt/2, f1 = f2 = f3 = dt/6)."""
+    z = -rate_per_s * dt_s
+    if -z <= LAG_FACTOR_FROM:
+        lag[L_RATE, j], lag[L_E2, j], lag[L_E, j], lag[L_Q, j] = 0.0, 1.0, 1.0, 0.5 * dt_s
+        lag[L_F1, j] = lag[L_F2, j] = lag[L_F3, j] = dt_s / 6.0
+        return
+    e2 = math.exp(0.5 * z)
+    e = e2 * e2
+    scale = dt_s / (z * z * z)
+    lag[L_RATE, j], lag[L_E2, j], lag[L_E, j] = rate_per_s, e2, e
+    lag[L_Q, j] = (e2 - 1.0) / -rate_per_s
+    lag[L_F1, j] = scale * (-4.0 - z + e * (4.0 - 3.0 * z + z * z))
+    lag[L_F2, j] = scale * (2.0 + z + e * (z - 2.0))
+    lag[L_F3, j] = scale * (-4.0 - 3.0 * z - z * z + e * (4.0 - z))
+
+
 @jit_inline
 def _rk4_step(car: VehicleConstants, tyre, diff: DiffModel, state, commands: Commands,
               mode: int, dt_s: float, work: Workspace) -> None:
-    """Classical RK4 from ``work.k1`` (the derivative at the step start), inputs and mode held."""
-    k1, k2, k3, k4, tmp, aux = work.k1, work.k2, work.k3, work.k4, work.stage, work.stage_aux
+    """One RK4 step from ``work.k1`` (the derivative at the step start), inputs and mode held:
+    classical RK4, except that a lagging slip whose decay rate r (at the step start,
+    ``work.aux``) makes r dt larger than :data:`LAG_FACTOR_FROM` is integrated by ETDRK4 on
+    the same stages: with N = f + r kappa' (its rate without the decay) and the coefficients of
+    :func:`_lag_coefficients`,
+
+        a = E2 kappa' + Q N_1,  b = E2 kappa' + Q N_2,  c = E2 a + Q (2 N_3 - N_1),
+        kappa'_+ = E kappa' + f1 N_1 + 2 f2 (N_2 + N_3) + f3 N_4.
+
+    The decay exact, the lag is stable at any step (classical RK4 needs r dt < 2.78, which a
+    wheel near lift-off, at the relaxation length's floor, breaks at 28 m/s and 5 ms), and its
+    steady state under a constant rate is exact; the scheme is 4th order, as RK4."""
+    k1, k2, k3, k4, tmp, aux, lag = (work.k1, work.k2, work.k3, work.k4, work.stage,
+                                     work.stage_aux, work.lag)
+    for j in range(4):
+        _lag_coefficients(lag, work.aux[A_LAG_RATE + j], j, dt_s)
     for i in range(N_STATE):
         tmp[i] = state[i] + 0.5 * dt_s * k1[i]
+    for j in range(4):  # N_1 into k1, the stage a
+        i = KAPPA_FL + j
+        k1[i] += lag[L_RATE, j] * state[i]
+        tmp[i] = lag[L_STAGE2, j] = lag[L_E2, j] * state[i] + lag[L_Q, j] * k1[i]
     derivatives(car, tyre, diff, tmp, commands, mode, k2, aux)
     for i in range(N_STATE):
         tmp[i] = state[i] + 0.5 * dt_s * k2[i]
+    for j in range(4):  # N_2, the stage b
+        i = KAPPA_FL + j
+        k2[i] += lag[L_RATE, j] * lag[L_STAGE2, j]
+        tmp[i] = lag[L_E2, j] * state[i] + lag[L_Q, j] * k2[i]
     derivatives(car, tyre, diff, tmp, commands, mode, k3, aux)
+    for j in range(4):  # N_3, then the stage c
+        i = KAPPA_FL + j
+        k3[i] += lag[L_RATE, j] * tmp[i]
     for i in range(N_STATE):
         tmp[i] = state[i] + dt_s * k3[i]
+    for j in range(4):
+        i = KAPPA_FL + j
+        tmp[i] = lag[L_E2, j] * lag[L_STAGE2, j] + lag[L_Q, j] * (2.0 * k3[i] - k1[i])
     derivatives(car, tyre, diff, tmp, commands, mode, k4, aux)
+    for j in range(4):  # N_4, and the lagging slips' new values into the stage array now free
+        i = KAPPA_FL + j
+        k4[i] += lag[L_RATE, j] * tmp[i]
+        tmp[i] = (lag[L_E, j] * state[i] + lag[L_F1, j] * k1[i]
+                  + 2.0 * lag[L_F2, j] * (k2[i] + k3[i]) + lag[L_F3, j] * k4[i])
     for i in range(N_STATE):
         state[i] += dt_s / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    for j in range(4):
+        state[KAPPA_FL + j] = tmp[KAPPA_FL + j]
 
 
 @jit
@@ -614,7 +685,8 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     state, dt = start.state, stepping.dt_s
     total_length = path.s0_m[path.s0_m.size - 1] + path.length_m[path.length_m.size - 1]
     work = Workspace(np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
-                     np.empty(N_STATE), np.empty(N_STATE), np.empty(N_AUX), np.empty(N_AUX))
+                     np.empty(N_STATE), np.empty(N_STATE), np.empty(N_AUX), np.empty(N_AUX),
+                     np.empty((8, 4)))
     aux, log, events = work.aux, out.log, out.events
     memory = DriverState(start.gear, start.speed_integral_m, start.error_integral_ms, 1.0, 1.0,
                          0.0, math.nan)

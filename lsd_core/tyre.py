@@ -88,9 +88,11 @@ _FITTYP_VERSIONS = {6: 0.0, 21: 0.0, 61: 1.0}
 _SI_UNITS = {"LENGTH": "meter", "FORCE": "newton", "ANGLE": "radians", "MASS": "kg",
              "TIME": "second"}
 _EPS = 1e-9  # [P12] epsilon guarding divisions by stiffness-like quantities
-#: Floor of the longitudinal relaxation length (m): the lag rate |V| / sigma stays below
-#: 1000 1/s to 50 m/s, within RK4's stable range at the 2.5 ms step (2.5 of 2.78 per step).
-#: The DevBot slick's length is 0.23 m at 3 kN, so only a wheel below about 0.7 kN meets it.
+#: Floor of the longitudinal relaxation length (m): the formula vanishes with the load, so an
+#: unloading wheel's lag rate |V| / sigma would grow without bound. The lag is integrated
+#: exactly in its linear part (the integrating factor of lsd_core.simulate), so the floor
+#: does not bound the step; it keeps the lag's forcing (omega R - Vcx) / sigma finite. The
+#: DevBot slick's length is 0.23 m at 3 kN, so only a wheel below about 0.7 kN meets it.
 MIN_RELAXATION_LENGTH_M = 0.05
 
 
@@ -577,6 +579,13 @@ def longitudinal_relaxation_length_m(p, fz_n: float) -> float:
 
 
 @jit
+def slip_lag_rate_per_s(vcx_mps: float, vx_low_mps: float, sigma_m: float) -> float:
+    """The lagging slip's decay rate |Vcx| / sigma (1/s) in :func:`relaxed_slip_rate`, |Vcx|
+    floored at vx_low as in :func:`slip_quantities`: the inverse of the lag's time constant."""
+    return max(abs(vcx_mps), vx_low_mps) / sigma_m
+
+
+@jit
 def relaxed_slip_rate(vcx_mps: float, omega_radps: float, radius_m: float, vx_low_mps: float,
                       kappa: float, sigma_m: float) -> float:
     """d(kappa')/dt of the lagging longitudinal slip (1/s): sigma dkappa'/dt + |Vcx| kappa' =
@@ -585,11 +594,13 @@ def relaxed_slip_rate(vcx_mps: float, omega_radps: float, radius_m: float, vx_lo
     single-point transient model), |Vcx| floored at vx_low as in :func:`slip_quantities`, so its
     steady state is that kinematic slip ratio.
 
-    The lag (time constant sigma / |Vcx|) is the tyre's carcass compliance. Without it the spin
-    mode of a wheel on its tyre, time constant J |Vcx| / (C_kappa R^2), is about 1 ms at 7 m/s:
-    stiffer than a 2.5 ms step can follow, and RK4 then settles on false equilibria.
+    The lag (time constant sigma / |Vcx|, the inverse of :func:`slip_lag_rate_per_s`) is the
+    tyre's carcass compliance. Without it the spin mode of a wheel on its tyre, time constant
+    J |Vcx| / (C_kappa R^2), is about 1 ms at 7 m/s: stiffer than a 2.5 ms step can follow,
+    and RK4 then settles on false equilibria.
     """
-    return (omega_radps * radius_m - vcx_mps - max(abs(vcx_mps), vx_low_mps) * kappa) / sigma_m
+    return ((omega_radps * radius_m - vcx_mps) / sigma_m
+            - slip_lag_rate_per_s(vcx_mps, vx_low_mps, sigma_m) * kappa)
 
 
 @jit

@@ -58,6 +58,7 @@ from lsd_core.tyre import (
     mf_forces_scalar,
     relaxed_slip_rate,
     road_tyre_forces,
+    slip_lag_rate_per_s,
     slip_quantities,
 )
 from lsd_core.units import GRAVITY_MPS2, RADPS_PER_RPM
@@ -78,7 +79,8 @@ A_TROAD = 20  # external torque on each wheel, -Fx R - T_rr - T_brake, four whee
 (A_TD, A_TLOCK, A_TBIAS, A_MDIFF, A_MTOTAL, A_AX, A_AY) = range(24, 31)
 A_ROLL_MOMENT = 31  # roll moment the suspension carries to the body (N m)
 A_AXLES_LIFTED = 32  # axles with an inner wheel off the ground (0, 1 or 2: on two wheels)
-N_AUX = 33
+A_LAG_RATE = 33  # the lagging slips' decay rates |Vcx| / sigma (1/s), four wheels, 33..36
+N_AUX = 37
 
 
 class VehicleConstants(NamedTuple):
@@ -505,9 +507,10 @@ def axle_lateral_transfer_n(axle_load_n: float, suspension_moment_nm: float,
 @jit_inline
 def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray, aux: np.ndarray,
                 dstate: np.ndarray) -> tuple[float, float, float]:
-    """Loads, slips and forces of the four tyres into ``aux``, the road torque on each wheel and
-    the lagging slips' rates into ``dstate``; returns the body forces and yaw moment (sum Fx,
-    sum Fy, sum Mz about the CG). The force comes from the lagging slip ratio."""
+    """Loads, slips and forces of the four tyres, the road torque on each wheel and the lagging
+    slips' decay rates into ``aux``, the slips' rates of change into ``dstate``; returns the
+    body forces and yaw moment (sum Fx, sum Fy, sum Mz about the CG). The force comes from the
+    lagging slip ratio."""
     aux[A_ROLL_MOMENT], lifted = wheel_loads_n(c, state, aux[A_FZ:A_FZ + 4])
     aux[A_AXLES_LIFTED] = lifted
     sum_fx = 0.0
@@ -522,9 +525,10 @@ def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray, aux: np.ndarray,
         _, alpha = slip_quantities(vcx, vcy, state[W_FL + i], c.wheel_radius_m, c.vx_low_mps)
         fz = aux[A_FZ + i]
         kappa = state[KAPPA_FL + i]
+        sigma = longitudinal_relaxation_length_m(tyre, fz)
         dstate[KAPPA_FL + i] = relaxed_slip_rate(vcx, state[W_FL + i], c.wheel_radius_m,
-                                                 c.vx_low_mps, kappa,
-                                                 longitudinal_relaxation_length_m(tyre, fz))
+                                                 c.vx_low_mps, kappa, sigma)
+        aux[A_LAG_RATE + i] = slip_lag_rate_per_s(vcx, c.vx_low_mps, sigma)
         fx, fy, mz = road_tyre_forces(tyre, c.road_friction_scale[i], fz, kappa, alpha, 0.0, vcx,
                                       i % 2 == 1)
         aux[A_KAPPA + i], aux[A_ALPHA + i], aux[A_FX + i], aux[A_FY + i] = kappa, alpha, fx, fy

@@ -1,7 +1,9 @@
 """The numerics' accuracy budget: every run of the paper study, the standard tests and the lap
-against a reference solution, the same config integrated at ``REFERENCE_DT_S`` with its driver
-sampled as at its configured step (``driver.sample_time_s``: the car refined, not the
-controller).
+against a reference solution, the same config with the car integrated at ``REFERENCE_DT_S`` and
+its driver sampled at 400 Hz (``REFERENCE_DRIVER_SAMPLE_S``, ``driver.sample_time_s``): the
+car refined, the controller of a 2.5 ms step kept, as the limits at the slip saturations move
+with the driver's rate (docs/benchmarks.md). A manoeuvre at a longer step (conf/solver) samples
+its driver every step, and is judged against the same reference.
 
 ``python -m pipeline.accuracy`` runs every case at its configured numerics and prints each
 number against the stored reference (``pipeline/reference/numerics_reference.json``) and its
@@ -31,6 +33,8 @@ from pipeline.job.identity import code_digest
 REFERENCE = Path(__file__).resolve().parent / "reference" / "numerics_reference.json"
 #: The reference's step (s): ten times finer than the default's
 REFERENCE_DT_S = 0.00025
+#: The reference's driver sample time (s): 400 Hz
+REFERENCE_DRIVER_SAMPLE_S = 0.0025
 TIME_BUDGET_S = 1e-3
 LATERAL_BUDGET_MPS2 = 0.01
 RELATIVE_BUDGET = 0.005
@@ -90,14 +94,11 @@ def allowed(name: str, reference: float) -> float:
 
 
 def numbers(case: Case, dt_s: float | None = None) -> dict[str, float]:
-    """A case's judged numbers, at the configured step or at ``dt_s`` with the driver
-    sampled as configured; NaN for a failed run's."""
-    inputs = compose_inputs(*case.overrides)
-    if dt_s is not None:
-        sample_s = inputs.driver.sample_time_s or inputs.solver.dt_s
-        inputs = compose_inputs(*case.overrides, f"solver.dt_s={dt_s}",
-                                f"driver.sample_time_s={sample_s}")
-    summary = inputs.simulate().summary
+    """A case's judged numbers, at the configured step or at ``dt_s`` with the reference's
+    driver (``REFERENCE_DRIVER_SAMPLE_S``); NaN for a failed run's."""
+    refined = () if dt_s is None else (
+        f"solver.dt_s={dt_s}", f"driver.sample_time_s={REFERENCE_DRIVER_SAMPLE_S}")
+    summary = compose_inputs(*case.overrides, *refined).simulate().summary
     return {name: float(getattr(summary, name)) if summary.status == "ok" else math.nan
             for name in NUMBERS[case.manoeuvre]}
 

@@ -176,6 +176,32 @@ def params_from_config(cls: type, node: DictConfig | dict[str, Any], prefix: str
     return params
 
 
+def resolved_solver(node: DictConfig | Mapping[str, Any], kind: str) -> dict[str, Any]:
+    """The solver's settings with its step resolved: ``dt_s`` as given, or, when it is null,
+    the manoeuvre kind's step from ``step_s`` (conf/solver: the largest step whose results stay
+    inside the accuracy budget, pipeline.accuracy); ``step_s`` itself dropped. Each step of
+    the table is checked as ``dt_s`` is, under its own key."""
+    values = plain(node)
+    steps = values.pop("step_s", {})
+    for name, step in steps.items():
+        try:
+            SolverParams(dt_s=step, log_interval_s=values.get("log_interval_s", step))
+        except ParameterError as err:
+            raise ParameterError(f"solver.step_s.{name}", step, err.rule) from None
+    if values.get("dt_s") is None:
+        if kind not in steps:
+            raise ParameterError("solver.step_s", steps, f"gives no step for manoeuvre kind "
+                                 f"{kind!r} (solver.dt_s is null)")
+        values["dt_s"] = steps[kind]
+    return values
+
+
+def solver_from_config(node: DictConfig | Mapping[str, Any], kind: str) -> SolverParams:
+    """The :class:`SolverParams` of a ``solver`` node for a manoeuvre kind
+    (:func:`resolved_solver`)."""
+    return params_from_config(SolverParams, resolved_solver(node, kind), "solver")
+
+
 def build_inputs(cfg: DictConfig | Mapping[str, Any]) -> RunInputs:
     """Validate and build every lsd_core object of a composed configuration (or of its
     physics groups as plain data, :func:`pipeline.job.identity.physics_config`)."""
@@ -185,7 +211,7 @@ def build_inputs(cfg: DictConfig | Mapping[str, Any]) -> RunInputs:
         diff=differential_from_config(cfg["diff"]),
         driver=params_from_config(DriverParams, cfg["driver"], "driver"),
         manoeuvre=manoeuvre_from_config(cfg["manoeuvre"]),
-        solver=params_from_config(SolverParams, cfg["solver"], "solver"),
+        solver=solver_from_config(cfg["solver"], cfg["manoeuvre"]["kind"]),
     )
 
 

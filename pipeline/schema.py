@@ -4,7 +4,8 @@ Each config group gets one schema in Hydra's ConfigStore (group ``schema/<group>
 first by ``conf/config.yaml``), so a misspelt key or a wrong type fails at composition with
 Hydra's own message. Range checks stay in lsd_core, where the parameters enter.
 
-- ``vehicle``, ``driver``, ``solver``: every field required (the YAML documents every value).
+- ``vehicle``, ``driver``, ``solver``: every field required (the YAML documents every value);
+  the solver's ``dt_s`` may be null (each manoeuvre's own step, ``step_s``).
 - ``diff``: ``kind`` plus every field of every registered model's parameter groups, optional:
   an option sets the fields of its kind (``vcp`` both plate and viscous coupling), and
   ``pipeline.build`` rejects a field that its kind does not use.
@@ -55,7 +56,9 @@ def _schema(name: str, sources: tuple[type, ...], optional: bool,
 SCHEMAS: dict[str, type] = {
     "vehicle": _schema("VehicleSchema", (VehicleParams,), optional=False),
     "driver": _schema("DriverSchema", (DriverParams,), optional=False),
-    "solver": _schema("SolverSchema", (SolverParams,), optional=False),
+    "solver": _schema("SolverSchema", (SolverParams,), optional=False, extra=(
+        ("dt_s", typing.Optional[float], field(default=MISSING)),  # noqa: UP045
+        ("step_s", dict[str, float], field(default=MISSING)))),
     "diff": _schema("DiffSchema", tuple(params for model in DIFFERENTIALS.values()
                                         for params in model.parts.values()), optional=True,
                     extra=(("kind", str, field(default=MISSING)),)),

@@ -24,6 +24,7 @@ from pipeline.build import (
 )
 from pipeline.characteristics import configured_differentials, write_characteristics
 from pipeline.job import storage
+from pipeline.job.identity import physics_config, run_id
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -185,3 +186,21 @@ def test_lsd_core_imports_only_numerics():
                             check=True).stdout
     for forbidden in ("hydra", "omegaconf", "pandas", "pyarrow", "matplotlib"):
         assert f"'{forbidden}'" not in loaded, forbidden
+
+
+def test_each_manoeuvre_kind_has_its_step(compose_cfg):
+    """solver.dt_s null: the step is the manoeuvre kind's from solver.step_s; an explicit
+    dt_s wins; the physics config (and so the run id) holds the step used, not the table."""
+    assert build_inputs(compose_cfg()).solver.dt_s == 0.005  # the corner
+    assert build_inputs(compose_cfg("manoeuvre=skidpan")).solver.dt_s == 0.0025
+    assert build_inputs(compose_cfg("manoeuvre=skidpan", "solver.dt_s=0.001")).solver.dt_s \
+        == 0.001
+    physics = physics_config(compose_cfg())
+    assert physics["solver"] == {"dt_s": 0.005, "log_interval_s": 0.01}
+    base = run_id(physics)
+    assert run_id(physics_config(compose_cfg("solver.step_s.skidpan=0.00125"))) == base
+    assert run_id(physics_config(compose_cfg("solver.step_s.corner=0.0025"))) != base
+    assert run_id(physics_config(compose_cfg("solver.dt_s=0.005"))) == base
+    with pytest.raises(ParameterError, match=r"solver.step_s=.*gives no step for manoeuvre "
+                                             r"kind 'skidpan' \(solver.dt_s is null\)"):
+        build_inputs(compose_cfg("manoeuvre=skidpan", "~solver.step_s.skidpan"))

@@ -13,9 +13,26 @@ from lsd_core.channels import NAMES as CHANNELS
 from lsd_core.differential import STUCK
 from lsd_core.differentials import KINDS
 from lsd_core.params import ParameterError
-from lsd_core.simulate import SolverParams, Workspace, _rk4_step, driver_steps
+from lsd_core.simulate import (
+    L_E,
+    L_E2,
+    L_F1,
+    L_F2,
+    L_F3,
+    L_Q,
+    L_RATE,
+    L_STAGE2,
+    LAG_FACTOR_FROM,
+    SolverParams,
+    Workspace,
+    _lag_coefficients,
+    _rk4_step,
+    driver_steps,
+)
 from lsd_core.units import GRAVITY_MPS2
 from lsd_core.vehicle import (
+    A_LAG_RATE,
+    KAPPA_FL,
     N_AUX,
     N_STATE,
     STEER,
@@ -43,8 +60,8 @@ def corners():
 @pytest.mark.parametrize("speed", [15.0, 27.5])
 @pytest.mark.parametrize("kind", ["open", "vcp"])
 def test_halving_the_step_changes_little(kind, speed, corners):
-    """Default step (conf/solver: 2.5 ms) against half of it."""
-    fine = corner(kind, speed, "solver.dt_s=0.00125").summary
+    """The corner's step (conf/solver: 5 ms) against half of it."""
+    fine = corner(kind, speed, "solver.dt_s=0.0025").summary
     base = corners[(kind, speed)].summary
     assert base.status == fine.status == "ok"
     assert abs(base.manoeuvre_time_s - fine.manoeuvre_time_s) < 1e-3
@@ -282,8 +299,9 @@ def test_manoeuvre_fields_follow_the_kind(overrides, message):
 
 
 def test_one_integration_step_is_classical_rk4():
-    """The step is RK4 (Butcher tableau 0, 1/2, 1/2, 1; weights 1/6, 1/3, 1/3, 1/6) with the
-    driver's commands and the lock mode held: rebuilt here from the derivative function."""
+    """At a 2.5 ms step every wheel's r dt is below LAG_FACTOR_FROM: the step is RK4 (Butcher
+    tableau 0, 1/2, 1/2, 1; weights 1/6, 1/3, 1/3, 1/6) with the driver's commands and the
+    lock mode held: rebuilt here from the derivative function."""
     run_in = inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
     car = car_constants(run_in)
     state, _ = steady_straight_state(car, run_in.tyre, 27.5, car.overall_ratios[3])
@@ -296,17 +314,104 @@ def test_one_integration_step_is_classical_rk4():
         derivatives(car, tyre, diff, x, commands, STUCK, dx, aux)
         return dx
 
-    k1 = f(state)
+    k1, start = f(state), np.empty(N_AUX)
+    derivatives(car, tyre, diff, state, commands, STUCK, np.empty(N_STATE), start)
+    assert np.all(start[A_LAG_RATE:A_LAG_RATE + 4] * dt <= LAG_FACTOR_FROM)
     k2 = f(state + 0.5 * dt * k1)
     k3 = f(state + 0.5 * dt * k2)
     k4 = f(state + dt * k3)
     expected = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    work = Workspace(k1.copy(), *(np.empty(N_STATE) for _ in range(4)), np.empty(N_AUX),
-                     np.empty(N_AUX))
+    work = Workspace(k1.copy(), *(np.empty(N_STATE) for _ in range(4)), start,
+                     np.empty(N_AUX), np.empty((8, 4)))
     stepped = state.copy()
     _rk4_step(car, tyre, diff, stepped, commands, STUCK, dt, work)
     np.testing.assert_allclose(stepped, expected, rtol=1e-13, atol=1e-13)
     assert np.max(np.abs(k4 - k1)) > 1e-3  # the stages differ: the weights matter
+
+
+@pytest.mark.parametrize("rate_dt", [2.5, 5.0, 20.0, 200.0])
+def test_a_fast_lag_is_stepped_by_its_analytic_response(rate_dt):
+    """A lagging slip whose decay r dt passes LAG_FACTOR_FROM is stepped by ETDRK4, exact for
+    the relaxation's own response: dk/dt = -r k + g with g constant (a step of the kinematic
+    slip) has k(t) = exp(-r t) k0 + g (1 - exp(-r t)) / r, at the half step (the stage) and
+    at the step's end; below the factor, RK4's weights."""
+    dt, k0, g = 0.005, 0.08, 3.0
+    rate = rate_dt / dt
+    lag = np.zeros((8, 4))
+    _lag_coefficients(lag, rate, 2, dt)
+    e2, e, q, f1, f2, f3 = (lag[row, 2] for row in (L_E2, L_E, L_Q, L_F1, L_F2, L_F3))
+
+    def exact(t):
+        return math.exp(-rate * t) * k0 + g * (1.0 - math.exp(-rate * t)) / rate
+
+    # N = f + r k is the forcing g at every stage
+    assert e2 * k0 + q * g == pytest.approx(exact(0.5 * dt), rel=1e-12)
+    assert e * k0 + (f1 + 4.0 * f2 + f3) * g == pytest.approx(exact(dt), rel=1e-12)
+    assert lag[L_RATE, 2] == rate and not lag[:, [0, 1, 3]].any()  # column 2 only
+    _lag_coefficients(lag, LAG_FACTOR_FROM / dt, 0, dt)
+    assert list(lag[:L_STAGE2, 0]) == [0.0, 1.0, 1.0, dt / 2, dt / 6, dt / 6, dt / 6]
+
+
+def test_a_step_is_rk4_with_the_fast_lags_by_etdrk4():
+    """At a 20 ms step every wheel's r dt is past LAG_FACTOR_FROM: the step is RK4 for the
+    car, ETDRK4 (Cox and Matthews 2002, on the same stages) for the four lagging slips, the
+    driver's commands and the lock mode held: rebuilt here from the derivative function."""
+    run_in = inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
+    car = car_constants(run_in)
+    state, _ = steady_straight_state(car, run_in.tyre, 27.5, car.overall_ratios[3])
+    state[VY], state[R], state[STEER] = -0.3, 0.2, 0.04
+    tyre, diff, dt = run_in.tyre.coefficients, run_in.diff.model(), 0.02
+    commands = Commands(0.05, 0.8, 0.0, car.overall_ratios[3], math.nan)
+
+    def f(x):
+        dx, aux = np.empty(N_STATE), np.empty(N_AUX)
+        derivatives(car, tyre, diff, x, commands, STUCK, dx, aux)
+        return dx, aux
+
+    k1, aux = f(state)
+    rate = aux[A_LAG_RATE:A_LAG_RATE + 4]
+    assert np.all(rate * dt > LAG_FACTOR_FROM)
+    lag = np.empty((8, 4))
+    for j in range(4):
+        _lag_coefficients(lag, rate[j], j, dt)
+    e2, e, q, f1, f2, f3 = lag[L_E2], lag[L_E], lag[L_Q], lag[L_F1], lag[L_F2], lag[L_F3]
+    slips = slice(KAPPA_FL, KAPPA_FL + 4)
+
+    a = state + 0.5 * dt * k1
+    n1 = k1[slips] + rate * state[slips]
+    a[slips] = e2 * state[slips] + q * n1
+    k2 = f(a)[0]
+    n2 = k2[slips] + rate * a[slips]
+    b = state + 0.5 * dt * k2
+    b[slips] = e2 * state[slips] + q * n2
+    k3 = f(b)[0]
+    n3 = k3[slips] + rate * b[slips]
+    c = state + dt * k3
+    c[slips] = e2 * a[slips] + q * (2.0 * n3 - n1)
+    k4 = f(c)[0]
+    n4 = k4[slips] + rate * c[slips]
+    expected = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    expected[slips] = e * state[slips] + f1 * n1 + 2.0 * f2 * (n2 + n3) + f3 * n4
+    work = Workspace(k1.copy(), *(np.empty(N_STATE) for _ in range(4)), aux,
+                     np.empty(N_AUX), np.empty((8, 4)))
+    stepped = state.copy()
+    _rk4_step(car, tyre, diff, stepped, commands, STUCK, dt, work)
+    np.testing.assert_allclose(stepped, expected, rtol=1e-12, atol=1e-12)
+    assert np.max(np.abs(expected[slips] - state[slips])) > 1e-4  # the slips moved
+
+
+@pytest.mark.parametrize("kind", ["open", "vcp"])
+def test_a_wheel_near_lift_off_does_not_bound_the_step(kind):
+    """At 28 m/s the lifted inner rear's lag, at the relaxation length's floor, decays at
+    560 1/s: RK4 alone is unstable there above 5 ms (at 7.5 ms its corner ran 0.2 s long and
+    its peak lateral acceleration fell by 0.3-0.9 m/s^2). With that lag stepped by its
+    exponential, 7.5 ms stays within the accuracy budget of the default 5 ms."""
+    coarse = corner(kind, 28.0, "solver.dt_s=0.0075", "solver.log_interval_s=0.015").summary
+    base = corner(kind, 28.0).summary
+    assert coarse.status == base.status == "ok"
+    assert abs(coarse.manoeuvre_time_s - base.manoeuvre_time_s) < 1e-3
+    assert abs(coarse.peak_lateral_acceleration_mps2
+               - base.peak_lateral_acceleration_mps2) < 0.01
 
 
 def test_manoeuvre_time_is_interpolated_at_the_path_end():

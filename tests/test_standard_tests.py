@@ -105,12 +105,15 @@ def test_controlled_differential_command_and_actuator():
     assert clutch_torque_command_nm(model, 300.0, -2.0, -8.0) == pytest.approx(expected,
                                                                                   rel=1e-9)
     assert clutch_torque_command_nm(model, 3000.0, 0.0, 15.0) == 400.0
-    # first-order actuator: a step of the command is followed as 1 - exp(-t / tau)
-    tau, dt, torque = 0.1, 0.0025, 0.0
-    for _ in range(40):  # 0.1 s
-        torque = clutch_actuator_torque_nm(torque, 100.0, tau, dt)
-    assert torque == pytest.approx(100.0 * (1.0 - math.exp(-1.0)), rel=0.01)
-    assert clutch_actuator_torque_nm(3.0, 100.0, 0.0, dt) == 100.0  # perfect actuator
+    # first-order actuator: a step of the command is followed as 1 - exp(-t / tau), exactly
+    # at any step (the corner's 5 ms, the other manoeuvres' 2.5 ms)
+    tau = 0.1
+    for dt, steps in ((0.0025, 40), (0.005, 20)):  # 0.1 s
+        torque = 0.0
+        for _ in range(steps):
+            torque = clutch_actuator_torque_nm(torque, 100.0, tau, dt)
+        assert torque == pytest.approx(100.0 * (1.0 - math.exp(-1.0)), rel=1e-12)
+    assert clutch_actuator_torque_nm(3.0, 100.0, 0.0, 0.005) == 100.0  # perfect actuator
 
 
 @pytest.mark.parametrize("manoeuvre", [("manoeuvre.speed_mps=27.5",), ("manoeuvre=skidpan",),

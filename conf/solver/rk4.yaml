@@ -1,10 +1,14 @@
-# Fixed-step classical Runge-Kutta (see lsd_core/simulate.py for the stability argument).
-# Against the same configs at 0.25 ms, the driver still sampled every 2.5 ms
-# (driver.sample_time_s; python -m pipeline.accuracy, docs/benchmarks.md), 1,403 of the 1,414
-# numbers of the paper study, the standard tests and the laps are within the budget at 2.5 ms
-# (times 1 ms, lateral accelerations 0.01 m/s^2, characteristic values 0.5 %); outside it: the
-# open and plate cars' skid pan and steady circle limits (0.01-0.07 m/s^2: the inner front
-# nearly unloaded, spinning), the controlled clutch's split-friction time (2.8 ms) and three
-# laps (1.4-4.7 ms: the Torsen at Brands Hatch, the open and VC cars at Oschersleben).
-dt_s: 0.0025           # integration step
-log_interval_s: 0.01   # time-series rate, 100 Hz (every 4th step): smooth figures, small files
+# Fixed-step Runge-Kutta: classical RK4, a wheel's lagging slip by ETDRK4 where its decay is
+# faster than RK4 follows (lsd_core/simulate.py). Each manoeuvre's step is the largest whose
+# results stay inside the numerics' accuracy budget against the same config with the car at
+# 0.25 ms and its driver at 400 Hz (python -m pipeline.accuracy; docs/benchmarks.md).
+dt_s: null             # integration step (s); null: the manoeuvre's step from step_s
+step_s:                # each manoeuvre kind's step (s); the driver samples every step
+  corner: 0.005        # inside the budget to 10 ms but for the open car at 28 m/s
+  liftoff: 0.005
+  skidpan: 0.0025      # finer steps move the limits towards a faster driver's (docs/benchmarks.md)
+  split_mu: 0.0025
+  steady_circle: 0.0025
+  braking: 0.0025      # outside the budget at 5 ms (the split-friction stops: +0.9 m)
+  lap: 0.0025          # outside at 5 ms (laps +5 to +15 ms)
+log_interval_s: 0.01   # time-series rate, 100 Hz: smooth figures, small files

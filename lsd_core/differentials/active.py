@@ -9,8 +9,9 @@ controller commands (:func:`lsd_core.differential.clutch_torque_command_nm`):
 a torque-sensing map (the plate differential's Eqs. 1-3 of [PAPER], a "virtual ramp"), a
 speed-difference term, a lateral-acceleration term and the clutch's torque limit. The
 controller samples the previous step's input torque and lateral acceleration (an ECU at the
-integration rate, 400 Hz by default), and the clutch follows its command through a
-first-order lag tau dT/dt = T_cmd - T (:func:`lsd_core.differential.clutch_actuator_torque_nm`).
+integration rate: 200 Hz at the corner's 5 ms step, 400 Hz at 2.5 ms), and the clutch follows
+its command through a first-order lag tau dT/dt = T_cmd - T
+(:func:`lsd_core.differential.clutch_actuator_torque_nm`).
 With tau = 0 and k_ay = k_omega = 0 it is the plate differential with a perfect actuator, the
 paper's assumption; tau > 0 tests that assumption.
 """

@@ -35,7 +35,9 @@ def code_digest() -> str:
 def physics_config(cfg: DictConfig, plain: Mapping[str, Any] | None = None
                    ) -> dict[str, Any]:
     """The resolved physics groups as plain data, unset fields dropped, the .tir file and the
-    manoeuvre's data files hashed (``tir_sha256``, ``<key>_sha256``).
+    manoeuvre's data files hashed (``tir_sha256``, ``<key>_sha256``), the solver's step that
+    of the manoeuvre (:func:`pipeline.build.resolved_solver`: a run's id and stored config
+    name the step it was integrated with, not the table it came from).
 
     ``plain``: the same config as plain data, unresolved, where the caller has it (the
     project's launcher keeps each job's: :func:`pipeline.launch.launcher.task_plain`). A copy of it
@@ -46,6 +48,7 @@ def physics_config(cfg: DictConfig, plain: Mapping[str, Any] | None = None
     # a copy: the launcher's data serves the structure's later jobs
     source = cfg if given is None or _interpolated(given) else copy.deepcopy(given)
     physics = {group: build.plain(source[group]) for group in build.PHYSICS_GROUPS}
+    physics["solver"] = build.resolved_solver(physics["solver"], physics["manoeuvre"]["kind"])
     physics["tyre"]["tir_sha256"] = file_sha256(build.tir_path(physics["tyre"]))
     for key, path in build.manoeuvre_files(physics["manoeuvre"]).items():
         physics["manoeuvre"][f"{key}_sha256"] = file_sha256(path)
