@@ -40,8 +40,6 @@ from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
 
-from step_costs import step_costs
-
 ROOT = Path(__file__).resolve().parent.parent
 PY = sys.executable
 
@@ -325,7 +323,9 @@ def main() -> None:
                         help="also time the single run in another checkout (same machine "
                              "phases: the two interleaved)")
     args = parser.parse_args()
-    sys.path.insert(0, str(ROOT))
+    sys.path.insert(0, str(ROOT))  # this checkout's lsd_core, not an installed one's
+    from step_costs import step_costs
+
     results: dict = {"machine": machine()}
     tmp = Path(tempfile.mkdtemp(prefix="lsd-bench-"))
     try:

@@ -2,11 +2,11 @@
 
 Each part is called in a compiled loop at one state, a steady turn on the limit (the 12 m/s^2
 lift-off start, VCP): one RHS evaluation (``lsd_core.vehicle.derivatives``; a step makes four),
-its four Magic Formula evaluations, the driver, the path projection and a time-series row (every
-fourth step), and the C library's elementary functions the tyre model calls (about 25 a tyre
-and RHS evaluation); and the projection on a circuit's race line of hundreds of arcs, which
-searches a window about the car's last distance. Best of five loops of ``N_CALLS``; part
-of ``bench.py``.
+its four Magic Formula evaluations, the driver, the path projection and a time-series row (at
+the lift-off's 5 ms step every second step), and the C library's elementary functions the tyre
+model calls (about 25 a tyre and RHS evaluation); and the projection on a circuit's race line
+of hundreds of arcs, which searches a window about the car's last distance. Best of five loops
+of ``N_CALLS``; part of ``bench.py``.
 """
 
 from __future__ import annotations
@@ -137,10 +137,11 @@ def step_costs() -> dict:
         "time-series row": (_log_row, (row, car, tyre, diff, state, aux)),
     }
     out = {f"{name}_ns": _ns_per_call(loop, args) for name, (loop, args) in parts.items()}
-    out["step: 4 RHS + driver + projection + row / 4_ns"] = (
+    every = inputs.solver.log_every
+    out[f"step: 4 RHS + driver + projection + row / {every}_ns"] = (
         4 * out["one RHS evaluation (derivatives)_ns"]
         + out["driver (path steer, PI throttle, slip saturation, gear)_ns"]
-        + out["path projection_ns"] + out["time-series row_ns"] / 4)
+        + out["path projection_ns"] + out["time-series row_ns"] / every)
     for name in ("atan", "sin", "cos", "tan", "exp"):
         out[f"C library {name}_ns"] = _ns_per_call(_libm(getattr(math, name)), ())
     return out
