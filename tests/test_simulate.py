@@ -298,28 +298,35 @@ def test_manoeuvre_fields_follow_the_kind(overrides, message):
         manoeuvre_from_config({**pan, "speed_mps": 20.0})
 
 
-def test_one_integration_step_is_classical_rk4():
-    """At a 2.5 ms step every wheel's r dt is below LAG_FACTOR_FROM: the step is RK4 (Butcher
-    tableau 0, 1/2, 1/2, 1; weights 1/6, 1/3, 1/3, 1/6) with the driver's commands and the
-    lock mode held: rebuilt here from the derivative function."""
+def _turning():
+    """A VCP car turning at 27.5 m/s in third, its commands held, and its derivative function
+    (state -> derivative, aux outputs), for rebuilding a step by hand."""
     run_in = inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
     car = car_constants(run_in)
     state, _ = steady_straight_state(car, run_in.tyre, 27.5, car.overall_ratios[3])
     state[VY], state[R], state[STEER] = -0.3, 0.2, 0.04
-    tyre, diff, dt = run_in.tyre.coefficients, run_in.diff.model(), 0.0025
+    tyre, diff = run_in.tyre.coefficients, run_in.diff.model()
     commands = Commands(0.05, 0.8, 0.0, car.overall_ratios[3], math.nan)
 
     def f(x):
         dx, aux = np.empty(N_STATE), np.empty(N_AUX)
         derivatives(car, tyre, diff, x, commands, STUCK, dx, aux)
-        return dx
+        return dx, aux
 
-    k1, start = f(state), np.empty(N_AUX)
-    derivatives(car, tyre, diff, state, commands, STUCK, np.empty(N_STATE), start)
+    return car, tyre, diff, state, commands, f
+
+
+def test_one_integration_step_is_classical_rk4():
+    """At a 2.5 ms step every wheel's r dt is below LAG_FACTOR_FROM: the step is RK4 (Butcher
+    tableau 0, 1/2, 1/2, 1; weights 1/6, 1/3, 1/3, 1/6) with the driver's commands and the
+    lock mode held: rebuilt here from the derivative function."""
+    car, tyre, diff, state, commands, f = _turning()
+    dt = 0.0025
+    k1, start = f(state)
     assert np.all(start[A_LAG_RATE:A_LAG_RATE + 4] * dt <= LAG_FACTOR_FROM)
-    k2 = f(state + 0.5 * dt * k1)
-    k3 = f(state + 0.5 * dt * k2)
-    k4 = f(state + dt * k3)
+    k2 = f(state + 0.5 * dt * k1)[0]
+    k3 = f(state + 0.5 * dt * k2)[0]
+    k4 = f(state + dt * k3)[0]
     expected = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     work = Workspace(k1.copy(), *(np.empty(N_STATE) for _ in range(4)), start,
                      np.empty(N_AUX), np.empty((8, 4)))
@@ -356,18 +363,8 @@ def test_a_step_is_rk4_with_the_fast_lags_by_etdrk4():
     """At a 20 ms step every wheel's r dt is past LAG_FACTOR_FROM: the step is RK4 for the
     car, ETDRK4 (Cox and Matthews 2002, on the same stages) for the four lagging slips, the
     driver's commands and the lock mode held: rebuilt here from the derivative function."""
-    run_in = inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
-    car = car_constants(run_in)
-    state, _ = steady_straight_state(car, run_in.tyre, 27.5, car.overall_ratios[3])
-    state[VY], state[R], state[STEER] = -0.3, 0.2, 0.04
-    tyre, diff, dt = run_in.tyre.coefficients, run_in.diff.model(), 0.02
-    commands = Commands(0.05, 0.8, 0.0, car.overall_ratios[3], math.nan)
-
-    def f(x):
-        dx, aux = np.empty(N_STATE), np.empty(N_AUX)
-        derivatives(car, tyre, diff, x, commands, STUCK, dx, aux)
-        return dx, aux
-
+    car, tyre, diff, state, commands, f = _turning()
+    dt = 0.02
     k1, aux = f(state)
     rate = aux[A_LAG_RATE:A_LAG_RATE + 4]
     assert np.all(rate * dt > LAG_FACTOR_FROM)
