@@ -187,8 +187,10 @@ def clutch_torque_command_nm(diff: DiffModel, t_d_nm: float, omega_d_radps: floa
 def clutch_actuator_torque_nm(torque_nm: float, command_nm: float, time_constant_s: float,
                               dt_s: float) -> float:
     """The clutch torque after a step of a first-order actuator, tau dT/dt = T_cmd - T, with
-    the command held over the step: its exact response, T + (T_cmd - T) (1 - exp(-dt / tau))
-    (stable and exact for any step; tau = 0 is the paper's perfect actuator, T = T_cmd)."""
+    the command held over the step: its exact response, T + (T_cmd - T) (1 - exp(-dt / tau)),
+    the zero-order-hold discretisation of a first-order lag (Franklin, Powell and Workman,
+    *Digital Control of Dynamic Systems*, 3rd ed., 1998, Sec. 4.3) (stable and exact for any
+    step; tau = 0 is the paper's perfect actuator, T = T_cmd)."""
     if time_constant_s == 0.0:
         return command_nm
     return torque_nm - (command_nm - torque_nm) * math.expm1(-dt_s / time_constant_s)
