@@ -12,11 +12,12 @@ import hydra
 from omegaconf import DictConfig
 
 from pipeline import schema
-from pipeline.launch import cli, jobs, plugins
+from pipeline.launch import cli, hydra_private, jobs, plugins
 
 schema.register()
 cli.register()  # the help template's listing of conf/
 plugins.use()  # the project's sweeper (and launcher) for Hydra's plugin scan
+hydra_private.read_mode_from_command_line()  # the config composed once, not twice
 
 
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")

@@ -34,7 +34,7 @@ from scipy.optimize import least_squares
 
 from pipeline.build import CONF_DIR, build_inputs, compose_config
 from pipeline.job import storage
-from pipeline.results import Status
+from pipeline.job.row import Status
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
 REFERENCE = REFERENCE_DIR / "paper_skidpan.csv"

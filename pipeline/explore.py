@@ -18,8 +18,9 @@ import numpy as np
 import pandas as pd
 
 from lsd_core.simulate import SUMMARY_NUMBERS
+from pipeline.job.row import KINDS, Status
 from pipeline.report.kit import DIFF_COLOURS, diffs_in_order, fmt
-from pipeline.results import KINDS, Status, Study, swept
+from pipeline.results import Study, swept
 
 #: The project's folder: a sweep path relative to it is found wherever Python was started.
 PROJECT_ROOT = Path(__file__).resolve().parent.parent

@@ -43,11 +43,11 @@ from pipeline import schema
 from pipeline.build import CONF_DIR, manoeuvre_from_config, plain
 from pipeline.job import storage
 from pipeline.job.identity import physics_config
+from pipeline.job.row import Status
 from pipeline.job.run import INPUT_ERRORS, stored_run
-from pipeline.launch import cli, plugins
+from pipeline.launch import cli, hydra_private, plugins
 from pipeline.launch.launcher import LostJob, task_plain
 from pipeline.launch.sweeper import parse_override
-from pipeline.results import Status
 
 log = logging.getLogger("lsd_study")
 
@@ -424,6 +424,7 @@ def command_line() -> None:
     schema.register()
     cli.register()  # the help template's listing of conf/
     plugins.use()  # the project's sweeper and launcher for Hydra's plugin scan
+    hydra_private.read_mode_from_command_line()  # the config composed once, not twice
     cli.refuse_unrunnable(sys.argv[1:])
     main()
 

@@ -1,51 +1,28 @@
 """The read side: the job row's spec and a study's stored results as the report, the
 notebook and the catalogue read them, every time series checked against its sha256 before use.
 
-A job row (:data:`ROW_COLUMNS`, written by :mod:`pipeline.launch.jobs`) is the run's kind, its
-:class:`lsd_core.simulate.Summary` numbers and where its files are, then one column per
+A job row (:mod:`pipeline.job.row`, written by :mod:`pipeline.launch.jobs`) is the run's kind,
+its :class:`lsd_core.simulate.Summary` numbers and where its files are, then one column per
 override the job was given (``diff.preload_n``): the columns beyond the spec are what was set,
 and those taking more than one value are what was swept (:func:`swept`).
 
-Imports only :mod:`pipeline.job.storage` and :mod:`lsd_core.simulate` (and numpy, pandas): every
+Imports only :mod:`pipeline.job` (and numpy, pandas): every
 reader builds on it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field, fields
-from enum import StrEnum
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from lsd_core.simulate import Summary
 from pipeline.job import storage
+from pipeline.job.row import KINDS, ROW_COLUMNS, Status
 
-
-class Status(StrEnum):
-    """A job row's outcome (a ``str``: it compares equal to the stored text)."""
-
-    OK = "ok"  # the run finished
-    FAILED = "failed"  # bad input or a failed simulation: ``error`` says why
-    CORRUPT = "corrupt"  # read side only: an ok run whose time series fails its checksum
-
-
-#: Job-row columns that name a run's kind rather than a swept value.
-KINDS = ("diff", "manoeuvre")
-#: The numbers and texts of a run's summary in a job row (all of :class:`Summary` but the
-#: status and error, which the row has in its own place).
-RESULT_COLUMNS = tuple(f.name for f in fields(Summary) if f.name not in ("status", "error"))
-#: Its text columns ("" in the row of a job that did not run); the others are numbers (NaN).
-TEXT_COLUMNS = tuple(f.name for f in fields(Summary) if f.type is str
-                     and f.name in RESULT_COLUMNS)
-#: A job row's columns, in order, before its overrides: the job's number, run id, status and
-#: error, its kind and target speed, the summary, its time series (relative to the summary's
-#: folder, :func:`timeseries_file`) and whether the run was reused from the store.
-ROW_COLUMNS = ("job", "run_id", "status", "error", *KINDS, "speed_mps", *RESULT_COLUMNS,
-               "timeseries", "cache_hit")
 #: What :func:`load_study` adds to each row: the verified time series and the sweep's folder.
 READ_COLUMNS = ("timeseries_path", "timeseries_sha256", "sweep")
 

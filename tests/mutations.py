@@ -353,6 +353,13 @@ MUTATIONS = [
     Mutation("interpolation in the launcher's plain data not resolved", "store: run identity",
              "pipeline/job/identity.py", 'return isinstance(node, str) and "${" in node',
              "return False", tuple(STORE)),
+    Mutation("the sweep's common overrides dropped", "launcher: self-check",
+             "pipeline/launch/launcher.py",
+             '            if (is_structural(key, self.is_group) or key.startswith("hydra.")\n'
+             "                    or override in self.common):",
+             "            if override in self.common:\n                continue\n"
+             '            if (is_structural(key, self.is_group) or key.startswith("hydra.")):',
+             ("tests/test_launcher.py::test_reused_configs_equal_hydras_composition_for_every_job",)),
     # the cluster (tests/test_slurm.py, on a real single-node Slurm)
     Mutation("a task's chunk one job short", "cluster: same results",
              "pipeline/launch/launcher.py",

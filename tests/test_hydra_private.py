@@ -91,3 +91,22 @@ def test_flush_loggers_flushes_every_handler():
     finally:
         logging.getLogger("lsd-flush-check").removeHandler(handler)
     assert flushed
+
+
+@pytest.mark.parametrize("config_name", ["config", "optimise"])
+def test_the_run_mode_read_from_the_command_line_is_what_hydra_composes(config_name):
+    """Hydra's get_mode composes the config to read hydra.mode; no config or preset of this
+    project sets it, so the command line's override alone gives the same answer."""
+    presets = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml")
+                     if p.stem.startswith("optimise") == (config_name == "optimise"))
+    command_lines = [[], ["hydra.mode=RUN"], ["hydra.mode=MULTIRUN"], ["diff=vcp", "hydra.mode=X"],
+                     *([f"+experiment={preset}"] for preset in presets)]
+    register()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        hydra = GlobalHydra.instance().hydra
+        for overrides in command_lines:
+            assert hydra_private.mode_from_command_line(overrides) == \
+                hydra_private.hydra_get_mode(hydra, config_name, overrides), overrides
+    GlobalHydra.instance().clear()
+    assert len(presets) >= 4 and hydra_private.mode_from_command_line([]) is None

@@ -161,17 +161,27 @@ REUSE_SEQUENCE = (
 )
 
 
-def test_reused_configs_equal_hydras_composition_for_every_job(tmp_path):
+@pytest.mark.parametrize("common", [[], ["store_dir=/tmp/lsd-store", "force=true"]])
+def test_reused_configs_equal_hydras_composition_for_every_job(tmp_path, common):
     """Every job of :data:`REUSE_SEQUENCE`, built by one structure cache in this order, has
     the config Hydra composes for it from scratch (the whole task and hydra nodes, their
-    plain data and their .hydra/ text)."""
+    plain data and their .hydra/ text), also with value overrides every job has (the command
+    line's), which are composed with each structure."""
+    jobs = [[*common, *overrides] for overrides in REUSE_SEQUENCE + REUSE_SEQUENCE[:3]]
     schema.register()
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         loader = GlobalHydra.instance().config_loader()
         master = loader.load_configuration(
             "config", [f"hydra.sweep.dir={tmp_path}"], run_mode=RunMode.MULTIRUN)
-        cache = StructureCache(loader, master, group_checker(loader))
-        for num, overrides in enumerate(REUSE_SEQUENCE + REUSE_SEQUENCE[:3]):
+        cache = StructureCache(loader, master, group_checker(loader), jobs)
+        for num, overrides in enumerate(jobs):
             cache.check(overrides, num)
+        # a job of structural overrides alone is checked against its structure's kept
+        # composition: that is Hydra's, composed again from scratch here
+        for structure, entry in cache.bases.items():
+            fresh = OmegaConf.to_container(loader.load_sweep_config(master, list(structure)),
+                                           resolve=False, enum_to_str=True)
+            assert {**entry.task_base, "hydra": entry.hydra_base} == fresh
+    assert cache.common == set(common)
     assert len(cache.bases) == 3  # plate, vcp and the lift-off: compositions reused

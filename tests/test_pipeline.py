@@ -20,7 +20,8 @@ from lsd_core.simulate import SUMMARY_NUMBERS
 from pipeline.build import compose_config
 from pipeline.job import storage
 from pipeline.job.identity import physics_config, run_id
-from pipeline.results import ROW_COLUMNS, overrides, swept
+from pipeline.job.row import ROW_COLUMNS
+from pipeline.results import overrides, swept
 
 GRIP = ["tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45"]
 

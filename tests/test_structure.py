@@ -89,8 +89,7 @@ LAYERS = {
     "pipeline.build": ("pipeline.schema",),
     "pipeline.job": ("pipeline.schema", "pipeline.build", "pipeline.job"),
     "pipeline.results": ("pipeline.job",),
-    "pipeline.launch": ("pipeline.schema", "pipeline.build", "pipeline.job",
-                        "pipeline.results", "pipeline.launch"),
+    "pipeline.launch": ("pipeline.schema", "pipeline.build", "pipeline.job", "pipeline.launch"),
 }
 #: The one exception: the plugin shims register the optimiser's sweeper too.
 SHIMS = "pipeline.launch.plugins.hydra_plugins.lsd_study"

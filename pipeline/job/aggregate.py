@@ -12,6 +12,7 @@ from pathlib import Path
 import pyarrow as pa
 
 from pipeline.job import storage
+from pipeline.job.arrow import array_from_list
 from pipeline.job.storage import SUMMARY
 
 
@@ -28,7 +29,7 @@ def _in_sweep(job_dir: Path, table: pa.Table) -> pa.Table:
     paths = [f"{job_dir.name}/{p}" if p and "/" not in p else p
              for p in table["timeseries"].to_pylist()]
     return table.set_column(table.schema.get_field_index("timeseries"), "timeseries",
-                            pa.array(paths, pa.string()))
+                            array_from_list(paths).cast(pa.string()))
 
 
 def collect(sweep_dir: Path) -> pa.Table:

@@ -33,6 +33,7 @@ import pyarrow.parquet as pq
 
 from lsd_core.channels import CHANNELS, UNITS
 from lsd_core.simulate import SimulationResult, Summary
+from pipeline.job.arrow import array_from_numpy, table_from_pylist
 
 #: The file names of a stored run, of a job or sweep summary, of a job's provenance.
 TIMESERIES, RESULT, PROVENANCE = "timeseries.parquet", "result.parquet", "provenance.json"
@@ -215,7 +216,8 @@ def timeseries_table(result: SimulationResult, run_id: str,
     """The time series as an Arrow table with units, run id and config in its metadata."""
     schema = TIMESERIES_SCHEMA.with_metadata(
         _metadata(run_id, config, TIMESERIES_SCHEMA.names))
-    return pa.Table.from_arrays([result.channels[c.name] for c in CHANNELS], schema=schema)
+    return pa.Table.from_arrays([array_from_numpy(result.channels[c.name]) for c in CHANNELS],
+                                schema=schema)
 
 
 def result_row(result: SimulationResult) -> dict[str, Any]:
@@ -228,7 +230,7 @@ def result_row(result: SimulationResult) -> dict[str, Any]:
 
 def table_from_rows(rows: list[dict[str, Any]], run_id: str = "",
                     config: Mapping[str, Any] | None = None) -> pa.Table:
-    table = pa.Table.from_pylist(rows)
+    table = table_from_pylist(rows)
     return table.replace_schema_metadata(_metadata(run_id, config or {}, table.column_names))
 
 

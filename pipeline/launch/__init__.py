@@ -4,6 +4,6 @@ messages (``cli``), what the chunked launcher asks Slurm (``slurm``), the plugin
 Hydra's namespace (``plugins``) and every private Hydra, OmegaConf or logging name the
 launcher uses (``hydra_private``).
 
-Imports :mod:`pipeline.job`, :mod:`pipeline.results` and its own modules (the plugin shims
+Imports :mod:`pipeline.job` and its own modules (the plugin shims
 also the optimiser, whose sweeper they register).
 """

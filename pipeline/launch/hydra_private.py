@@ -16,14 +16,41 @@ import logging
 from typing import IO, Any
 
 from hydra._internal.config_loader_impl import ConfigLoaderImpl, get_overrides_dirname
+from hydra._internal.hydra import Hydra
 from hydra.core.override_parser.types import Override
 from hydra.core.utils import _flush_loggers
+from hydra.types import RunMode
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf._utils import OmegaConfDumper
 
 #: OmegaConf's YAML representer of strings (it quotes those that would read back as bools,
 #: numbers or null), for a LibYAML dumper that writes the text ``OmegaConf.to_yaml`` writes.
 str_representer = OmegaConfDumper.str_representer
+
+
+#: Hydra's own ``Hydra.get_mode``, kept for the test that the replacement answers as it does.
+hydra_get_mode = Hydra.get_mode
+
+
+def mode_from_command_line(overrides: list[str]) -> RunMode | None:
+    """The run mode a command line's overrides set (``hydra.mode=RUN|MULTIRUN``), else None:
+    what ``Hydra.get_mode`` returns for this project's configs, none of which sets
+    ``hydra.mode`` (tests/test_hydra_private.py), without composing the whole config for it."""
+    for override in overrides:
+        key, _, value = override.partition("=")
+        if key.strip().lstrip("+") == "hydra.mode":
+            return RunMode.__members__.get(value.strip())
+    return None
+
+
+def read_mode_from_command_line() -> None:
+    """Make Hydra take its run mode from the command line (:func:`mode_from_command_line`).
+
+    Before a run Hydra composes the whole config once only to read ``hydra.mode``, then again
+    for the run (``Hydra.get_mode``: 0.2-0.45 s of a single ``python run.py`` here). On None
+    it takes RUN for a run and MULTIRUN for ``-m``, as it does for a config that leaves the
+    mode unset."""
+    Hydra.get_mode = lambda _hydra, config_name, overrides: mode_from_command_line(overrides)
 
 
 def apply_value_overrides(cfg: DictConfig, overrides: list[Override]) -> None:

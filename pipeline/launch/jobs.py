@@ -26,12 +26,12 @@ from omegaconf import DictConfig, OmegaConf
 from pipeline.build import PHYSICS_GROUPS
 from pipeline.job import aggregate, storage
 from pipeline.job.identity import physics_config
+from pipeline.job.row import RESULT_COLUMNS, ROW_COLUMNS, TEXT_COLUMNS, Status
 from pipeline.job.run import INPUT_ERRORS, stored_run
 from pipeline.job.storage import SUMMARY
 from pipeline.launch import cli
 from pipeline.launch.launcher import task_plain
 from pipeline.launch.sweeper import parse_override
-from pipeline.results import RESULT_COLUMNS, ROW_COLUMNS, TEXT_COLUMNS, Status
 
 log = logging.getLogger("lsd_study")
 JOBS_TOTAL = ".jobs_total"

@@ -296,6 +296,15 @@ def _plain(node: Any) -> Any:
     return OmegaConf.to_container(node, resolve=False, enum_to_str=True)
 
 
+def _composed_part(tree: dict[str, Any]) -> dict[str, Any]:
+    """A plain config without what each run sets (its job id and number, its output folder),
+    not the composition: the tree itself is not changed."""
+    hydra = tree["hydra"]
+    job = {k: v for k, v in hydra["job"].items() if k not in ("id", "num")}
+    runtime = {k: v for k, v in hydra["runtime"].items() if k != "output_dir"}
+    return {**tree, "hydra": {**hydra, "job": job, "runtime": runtime}}
+
+
 class StructureCache:
     """Job configs from one composition per structure (see the module docstring).
 
@@ -306,16 +315,21 @@ class StructureCache:
     """
 
     def __init__(self, config_loader: Any, master: DictConfig,
-                 is_group: Callable[[str], bool]) -> None:
+                 is_group: Callable[[str], bool], jobs: Sequence[Sequence[str]]) -> None:
         self.loader, self.master, self.is_group = config_loader, master, is_group
         self.bases: dict[tuple[str, ...], _Structure] = {}
+        #: value overrides every job of the sweep has (the command line's, such as
+        #: ``store_dir=...``): composed with the structure rather than applied to each job
+        self.common = set.intersection(*(set(o) for o in jobs)) if jobs else set()
 
     def split(self, overrides: Sequence[str]) -> tuple[tuple[str, ...], list[str]]:
-        """(structural overrides, value overrides); ``hydra.*`` keys count as structural."""
+        """(structural overrides, value overrides), in their order; ``hydra.*`` keys and the
+        value overrides common to every job (:attr:`common`) count as structural."""
         structure, values = [], []
         for override in overrides:
             key = override.split("=", 1)[0]
-            if is_structural(key, self.is_group) or key.startswith("hydra."):
+            if (is_structural(key, self.is_group) or key.startswith("hydra.")
+                    or override in self.common):
                 structure.append(override)
             else:
                 values.append(override)
@@ -379,14 +393,14 @@ class StructureCache:
         """Compare the job's configs with Hydra's own composition of ``overrides``;
         SelfCheckError naming the first key that differs."""
         built = self.config(overrides, job)
-        ours = OmegaConf.to_container(built.cfg, resolve=False)
-        theirs = OmegaConf.to_container(
-            self.loader.load_sweep_config(self.master, list(overrides)), resolve=False)
-        for tree in (ours, theirs):  # what the runs set, not the composition
-            tree["hydra"]["job"].pop("id", None)
-            tree["hydra"]["job"].pop("num", None)
-            tree["hydra"]["runtime"].pop("output_dir", None)
-        key = first_difference(ours, theirs)
+        structure = self.split(overrides)[0]
+        entry = self.bases[structure]
+        # a job whose overrides are its structure's is that composition, whose plain data was
+        # kept before any job changed it: Hydra's composition of these overrides
+        theirs = ({**entry.task_base, "hydra": entry.hydra_base}
+                  if structure == tuple(overrides)
+                  else _plain(self.loader.load_sweep_config(self.master, list(overrides))))
+        key = first_difference(_composed_part(_plain(built.cfg)), _composed_part(theirs))
         for name, view, plain in (("task", _plain(built.task), built.task_plain),
                                   ("hydra", _plain(built.cfg.hydra), built.hydra_plain)):
             where = first_difference(plain, view)
@@ -643,7 +657,7 @@ class StudyLauncherBase(Launcher):
         Path(str(master.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)
         loader = self.hydra_context.config_loader
         is_group = group_checker(loader)
-        cache = StructureCache(loader, master, is_group)
+        cache = StructureCache(loader, master, is_group, job_overrides)
         for overrides in covering_subset(job_overrides, is_group):
             cache.config(overrides, 0)
         return cache
@@ -698,10 +712,7 @@ class StudyLauncherBase(Launcher):
 
 def _share_with_workers() -> None:
     """One-time work each job process would repeat, done before the fork so the workers share
-    it: numba's compiler registries (lsd_core.compiled.load_compiler) and pandas, which pyarrow
-    imports at the first table it builds (0.35 s)."""
-    import pandas  # noqa: F401
-
+    it: numba's compiler registries (lsd_core.compiled.load_compiler)."""
     from lsd_core.compiled import load_compiler
 
     load_compiler()
@@ -725,7 +736,8 @@ class ChunkTask:
         setup_globals()
         loader = self.context.config_loader
         _SWEEP.update(context=self.context, task=self.task, jobs=self.jobs, first=self.first,
-                      cache=StructureCache(loader, self.master, group_checker(loader)),
+                      cache=StructureCache(loader, self.master, group_checker(loader),
+                                           self.jobs),
                       master=self.master)
         return [ret for _, ret in _run_chunk(indices)]
 

@@ -20,6 +20,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from pipeline.job.row import Status
 from pipeline.report.kit import (
     DIFF_COLOURS,
     Section,
@@ -32,7 +33,7 @@ from pipeline.report.kit import (
     table_cells,
     write_table_files,
 )
-from pipeline.results import Status, Study
+from pipeline.results import Study
 
 #: The lap's distance grid (m) on which runs are compared.
 GRID_M = 1.0

@@ -19,6 +19,7 @@ import pandas as pd
 from lsd_core.manoeuvres.liftoff import PowerOffReaction, power_off_reaction
 from lsd_core.manoeuvres.steady_circle import SteadyStateGradients
 from lsd_core.units import GRAVITY_MPS2, RPM_PER_RADPS
+from pipeline.job.row import Status
 from pipeline.report.kit import (
     DIFF_COLOURS,
     Section,
@@ -34,7 +35,7 @@ from pipeline.report.kit import (
     write_table_files,
 )
 from pipeline.report.lap import lap_section
-from pipeline.results import Status, Study
+from pipeline.results import Study
 
 #: The liftoff level whose time histories the traces figure shows (m/s^2).
 TRACE_LEVEL_MPS2 = 12.0
