@@ -12,7 +12,8 @@ import pytest
 from pipeline.job.arrow import array_from_list, array_from_numpy, table_from_pylist
 from pipeline.job.storage import parquet_bytes
 
-COLUMNS = {
+#: Columns of twelve rows (a bitmap longer than a byte), a null in the middle of some.
+COLUMNS = {name: values * 3 for name, values in {
     "floats": [1.5, math.nan, -0.0, 1e300],
     "floats and none": [None, 2.5, None, 3.0],
     "ints": [0, -7, 2**62, 3],
@@ -22,7 +23,7 @@ COLUMNS = {
     "text": ["ok", "", None, "naïve – ∆"],
     "none": [None, None, None, None],
     "float32": [np.float32(1.5), np.float32(2.0), None, np.float32(0.25)],
-}
+}.items()}
 
 
 @pytest.mark.parametrize("name", COLUMNS)

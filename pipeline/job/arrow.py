@@ -8,6 +8,7 @@ A list whose values are not all of one of the types below (or None) goes through
 
 from __future__ import annotations
 
+import array
 from collections.abc import Sequence
 from typing import Any
 
@@ -25,59 +26,62 @@ def _bits(mask: np.ndarray) -> pa.Buffer:
     return pa.py_buffer(np.packbits(mask, bitorder="little"))
 
 
-def array_from_numpy(values: np.ndarray, valid: np.ndarray | None = None) -> pa.Array:
-    """A 1-D numpy array of a type in :data:`_NUMPY_TYPES` as an Arrow array (``pa.array``'s),
-    its entries null where ``valid`` is False."""
-    arrow_type = _NUMPY_TYPES[values.dtype]
+def array_from_numpy(values: np.ndarray) -> pa.Array:
+    """A 1-D numpy array of a type in :data:`_NUMPY_TYPES` as an Arrow array (``pa.array``'s)."""
     data = (_bits(values) if values.dtype == np.bool_
             else pa.py_buffer(np.ascontiguousarray(values)))
-    validity = None if valid is None or valid.all() else _bits(valid)
-    return pa.Array.from_buffers(arrow_type, len(values), [validity, data],
-                                 null_count=-1 if validity is not None else 0)
+    return pa.Array.from_buffers(_NUMPY_TYPES[values.dtype], len(values), [None, data])
 
 
-def _strings(values: Sequence[str | None], valid: np.ndarray) -> pa.Array:
-    encoded = [v.encode() if v is not None else b"" for v in values]
-    offsets = np.zeros(len(encoded) + 1, dtype=np.int32)
-    np.cumsum([len(b) for b in encoded], out=offsets[1:])
-    validity = None if valid.all() else _bits(valid)
-    return pa.Array.from_buffers(pa.string(), len(encoded),
-                                 [validity, pa.py_buffer(offsets), pa.py_buffer(b"".join(encoded))],
-                                 null_count=-1 if validity is not None else 0)
+def _bitmap(flags: Sequence[bool]) -> pa.Buffer:
+    """Arrow's bitmap of a short list of flags (least significant bit first)."""
+    bits = sum(1 << i for i, flag in enumerate(flags) if flag)
+    return pa.py_buffer(bits.to_bytes((len(flags) + 7) // 8, "little"))
 
 
 def _kind(value: Any) -> str | None:
-    """The column type a value asks for (None: one left to ``pa.array``, e.g. a numpy
-    float32, which it keeps as float32)."""
+    """The column type a value asks for ("null" for None; None: a value left to ``pa.array``,
+    e.g. a numpy float32, which it keeps as float32)."""
+    if type(value) is float or isinstance(value, float):  # np.float64 too
+        return "float"
+    if value is None:
+        return "null"
     if isinstance(value, bool | np.bool_):
         return "bool"
     if isinstance(value, int | np.int64):
         return "int"
-    if isinstance(value, float):  # np.float64 too
-        return "float"
     return "str" if isinstance(value, str) else None
+
+
+#: The column types built here: (Arrow type, array.array code of its values, their filler).
+_FIXED = {"float": (pa.float64(), "d", 0.0), "int": (pa.int64(), "q", 0)}
 
 
 def array_from_list(values: Sequence[Any]) -> pa.Array:
     """A column of Python values as ``pa.array`` infers it: bools, integers (int64), floats
     or a mix of integers and floats (float64), strings, None as null."""
-    valid = np.array([v is not None for v in values], dtype=bool)
-    kinds = {_kind(v) for v in values if v is not None}
-    if None in kinds:
+    kinds = {_kind(v) for v in values}
+    has_null = "null" in kinds
+    kinds.discard("null")
+    if None in kinds or (len(kinds) > 1 and kinds != {"int", "float"}):
         return pa.array(values)
+    n = len(values)
     if not kinds:
-        return pa.nulls(len(values))
-    if kinds == {"str"}:
-        return _strings(values, valid)
-    if kinds == {"bool"}:
-        return array_from_numpy(np.array([bool(v) for v in values], dtype=bool), valid)
-    if kinds == {"int"}:
-        return array_from_numpy(np.array([v if v is not None else 0 for v in values],
-                                         dtype=np.int64), valid)
-    if kinds <= {"int", "float"}:
-        return array_from_numpy(np.array([v if v is not None else 0.0 for v in values],
-                                         dtype=np.float64), valid)
-    return pa.array(values)
+        return pa.nulls(n)
+    validity = _bitmap([v is not None for v in values]) if has_null else None
+    kind = "float" if "float" in kinds else kinds.pop()
+    if kind == "str":
+        encoded = [v.encode() if v is not None else b"" for v in values]
+        offsets = array.array("i", [0])
+        for item in encoded:
+            offsets.append(offsets[-1] + len(item))
+        buffers = [validity, pa.py_buffer(offsets), pa.py_buffer(b"".join(encoded))]
+        return pa.Array.from_buffers(pa.string(), n, buffers)
+    if kind == "bool":
+        return pa.Array.from_buffers(pa.bool_(), n, [validity, _bitmap(values)])
+    arrow_type, code, filler = _FIXED[kind]
+    data = array.array(code, [filler if v is None else v for v in values])
+    return pa.Array.from_buffers(arrow_type, n, [validity, pa.py_buffer(data)])
 
 
 def table_from_pylist(rows: Sequence[dict[str, Any]]) -> pa.Table:

@@ -163,8 +163,9 @@ def _write_all(fd: int, data: bytes | memoryview) -> None:
 #: Parquet encoding (measured in benchmarks/: a 1,300-row run writes in half the time of zstd
 #: with dictionaries, in a smaller file): LZ4 pages, no dictionaries (measured values seldom
 #: repeat) and BYTE_STREAM_SPLIT for floating-point columns (their bytes grouped, so the
-#: compressor sees the slowly varying exponents together). Readable by pyarrow, pandas,
-#: DuckDB and polars.
+#: compressor sees the slowly varying exponents together); no column statistics (a file is
+#: one row group, read whole, so a reader has nothing to skip with them: they were a quarter
+#: of a run's write time). Readable by pyarrow, pandas, DuckDB and polars.
 COMPRESSION = "lz4"
 
 
@@ -174,7 +175,8 @@ def parquet_bytes(table: pa.Table) -> memoryview:
     floats = [f.name for f in table.schema if pa.types.is_floating(f.type)]
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, compression=COMPRESSION, use_dictionary=False,
-                   column_encoding=dict.fromkeys(floats, "BYTE_STREAM_SPLIT"))
+                   column_encoding=dict.fromkeys(floats, "BYTE_STREAM_SPLIT"),
+                   write_statistics=False)
     return memoryview(sink.getvalue())
 
 
