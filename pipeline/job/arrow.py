@@ -39,10 +39,10 @@ def _bitmap(flags: Sequence[bool]) -> pa.Buffer:
     return pa.py_buffer(bits.to_bytes((len(flags) + 7) // 8, "little"))
 
 
-def _kind(value: Any) -> str | None:
-    """The column type a value asks for ("null" for None; None: a value left to ``pa.array``,
-    e.g. a numpy float32, which it keeps as float32)."""
-    if type(value) is float or isinstance(value, float):  # np.float64 too
+def _kind(value: Any) -> str:
+    """The column type a value asks for: "null" for None, "other" for one left to
+    ``pa.array`` (e.g. a numpy float32, which it keeps as float32)."""
+    if type(value) is float or isinstance(value, float):  # the common case first; np.float64
         return "float"
     if value is None:
         return "null"
@@ -50,7 +50,7 @@ def _kind(value: Any) -> str | None:
         return "bool"
     if isinstance(value, int | np.int64):
         return "int"
-    return "str" if isinstance(value, str) else None
+    return "str" if isinstance(value, str) else "other"
 
 
 #: The column types built here: (Arrow type, array.array code of its values, their filler).
@@ -63,7 +63,7 @@ def array_from_list(values: Sequence[Any]) -> pa.Array:
     kinds = {_kind(v) for v in values}
     has_null = "null" in kinds
     kinds.discard("null")
-    if None in kinds or (len(kinds) > 1 and kinds != {"int", "float"}):
+    if "other" in kinds or (len(kinds) > 1 and kinds != {"int", "float"}):
         return pa.array(values)
     n = len(values)
     if not kinds:
