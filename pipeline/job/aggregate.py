@@ -22,12 +22,13 @@ def job_dirs(sweep_dir: Path) -> list[Path]:
     return sorted(dirs, key=lambda p: int(p.name))
 
 
-def _in_sweep(job_dir: Path, table: pa.Table) -> pa.Table:
-    """A job's row as the sweep's: its time series path relative to the sweep folder (the
-    job's own summary gives it relative to the job's folder; one written before that gave it
-    relative to the sweep's already, ``<job>/timeseries.parquet``, and is kept)."""
-    paths = [f"{job_dir.name}/{p}" if p and "/" not in p else p
-             for p in table["timeseries"].to_pylist()]
+def _in_sweep(folders: list[str], table: pa.Table) -> pa.Table:
+    """The jobs' rows as the sweep's, ``folders`` naming each row's job folder: each time
+    series path relative to the sweep folder (a job's own summary gives it relative to the
+    job's folder; one written before that gave it relative to the sweep's already,
+    ``<job>/timeseries.parquet``, and is kept)."""
+    paths = [f"{folder}/{p}" if p and "/" not in p else p
+             for folder, p in zip(folders, table["timeseries"].to_pylist(), strict=True)]
     return table.set_column(table.schema.get_field_index("timeseries"), "timeseries",
                             array_from_list(paths).cast(pa.string()))
 
@@ -35,12 +36,12 @@ def _in_sweep(job_dir: Path, table: pa.Table) -> pa.Table:
 def collect(sweep_dir: Path) -> pa.Table:
     """Every job's summary row (jobs without one, e.g. killed, are absent), its time series
     path relative to the sweep folder."""
-    tables = [_in_sweep(d, storage.read_table(d / SUMMARY)) for d in job_dirs(sweep_dir)
-              if (d / SUMMARY).is_file()]
-    if not tables:
+    dirs = [d for d in job_dirs(sweep_dir) if (d / SUMMARY).is_file()]
+    if not dirs:
         raise storage.StoreError(f"{sweep_dir}: no job summaries")
-    table = pa.concat_tables([t.replace_schema_metadata(None) for t in tables],
-                             promote_options="default")
+    tables = [storage.read_table(d / SUMMARY).replace_schema_metadata(None) for d in dirs]
+    folders = [d.name for d, t in zip(dirs, tables, strict=True) for _ in range(t.num_rows)]
+    table = _in_sweep(folders, pa.concat_tables(tables, promote_options="default"))
     return table.sort_by("job")
 
 
