@@ -176,6 +176,13 @@ EV_LOCK, EV_UNLOCK, EV_GEAR = 1, 2, 3
 EVENT_NAMES = {EV_LOCK: "lock", EV_UNLOCK: "unlock", EV_GEAR: "gear"}
 SPIN_SIDESLIP_RAD = math.radians(30.0)
 MAX_EVENTS = 1000
+#: The lateral acceleration limit of a test that runs to one (the skid pan, the steady circle)
+#: is the highest mean |a_y| over any LIMIT_WINDOW_S past the hold, the limit the car sustains.
+#: ISO 15037-1 (5.3.1) bounds the frequency range of a passenger car's horizontal dynamics at
+#: 5 Hz: a 0.1 s mean passes it (-3 dB at 4.4 Hz) and takes out the 10 Hz cycle of a slip
+#: saturation on the limit, whose top moves with the step where the mean converges
+#: (docs/benchmarks.md, "The numerics' accuracy budget").
+LIMIT_WINDOW_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -198,6 +205,11 @@ class SolverParams:
     @property
     def log_every(self) -> int:
         return round(self.log_interval_s / self.dt_s)
+
+    @property
+    def limit_window_steps(self) -> int:
+        """Steps in the limit's mean (:data:`LIMIT_WINDOW_S`), at least one."""
+        return max(1, round(LIMIT_WINDOW_S / self.dt_s))
 
 
 def _field(name: str, kind: type, unit: str, description: str, measured: bool = False,
@@ -234,7 +246,7 @@ Summary = make_dataclass("Summary", [
     _number("manoeuvre_time_s", "s", "manoeuvre time (a timed manoeuvre)"),
     _number("peak_lateral_acceleration_mps2", "m/s^2", "peak lateral acceleration"),
     _number("lateral_acceleration_limit_mps2", "m/s^2",
-            "lateral acceleration limit (a test that runs to one)"),
+            "lateral acceleration limit, the highest 0.1 s mean (a test that runs to one)"),
     _number("max_path_error_m", "m", "largest path error"),
     _number("end_time_s", "s", "simulated time"),
     *(_number(m.name, m.unit, m.description) for m in measures_of(MANOEUVRES.values())),
@@ -295,13 +307,15 @@ class SimulationResult:
 
 
 class Stepping(NamedTuple):
-    """Fixed step, logging and the driver's sampling (every ``driver_every`` steps) of the
-    compiled loop."""
+    """Fixed step, logging, the driver's sampling (every ``driver_every`` steps) and the
+    steps of the lateral acceleration limit's mean (:data:`LIMIT_WINDOW_S`) of the compiled
+    loop."""
 
     dt_s: float
     log_every: int
     max_steps: int
     driver_every: int
+    limit_window_steps: int
 
 
 class Start(NamedTuple):
@@ -405,6 +419,21 @@ def _record(events: np.ndarray, n_events: int, t_s: float, code: int, value: int
         events[n_events, 0], events[n_events, 1], events[n_events, 2] = t_s, code, value
         return n_events + 1
     return n_events
+
+
+@jit_inline
+def _window_mean(window: np.ndarray, tally: np.ndarray, value: float) -> float:
+    """Push ``value`` into the ring ``window`` (its running sum and count in ``tally``):
+    the mean of the last ``window.size`` values, NaN until there are that many."""
+    n = window.size
+    count = int(tally[1])
+    k = count % n
+    if count >= n:
+        tally[0] -= window[k]
+    window[k] = value
+    tally[0] += value
+    tally[1] = count + 1
+    return tally[0] / n if count + 1 >= n else math.nan
 
 
 @jit_inline
@@ -698,6 +727,7 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     n_log = n_events = 0
     end = RUNNING
     finish_time, peak_ay, limit_ay, max_error = math.nan, 0.0, math.nan, 0.0
+    window, tally = np.zeros(stepping.limit_window_steps), np.zeros(2)
     # slip state for the first throttle sample
     driven = Commands(state[STEER], 0.0, 0.0, car.overall_ratios[start.gear], math.nan)
     cut = 0.0
@@ -760,7 +790,9 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
         mode = new_mode
         peak_ay = max(peak_ay, abs(aux[A_AY]))
         if not holding:
-            limit_ay = abs(aux[A_AY]) if math.isnan(limit_ay) else max(limit_ay, abs(aux[A_AY]))
+            sustained = _window_mean(window, tally, abs(aux[A_AY]))
+            if not math.isnan(sustained):
+                limit_ay = sustained if math.isnan(limit_ay) else max(limit_ay, sustained)
         if step % stepping.log_every == 0 and n_log < log.shape[0]:
             _log_row(log[n_log], car, tyre, diff, state, aux,
                      Sample(t, s, e, target, commands.throttle, cut, commands.brake,
@@ -890,7 +922,8 @@ def simulate(vehicle: VehicleParams, tyre: MagicFormula, diff: Differential,
     (end, steps, n_log, n_events, n_eval, finish_time, peak_ay, limit_ay,
      max_error, end_s) = _run(car, tyre.coefficients, diff_model, manoeuvre.path(), driver.gains(),
                        man, Stepping(solver.dt_s, solver.log_every, max_steps,
-                                     driver_steps(driver, solver)), start, out)
+                                     driver_steps(driver, solver), solver.limit_window_steps),
+                       start, out)
     wall = time.perf_counter() - wall
     ok = end in OK_ENDS
     channels = {c.name: out.log[:n_log, k].astype(c.dtype) for k, c in enumerate(CHANNELS)}

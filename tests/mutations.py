@@ -334,6 +334,12 @@ MUTATIONS = [
     Mutation("finish time not interpolated", "manoeuvre time", S,
              "finish_time = t_prev + dt * (total_length - s_prev) / (s - s_prev)",
              "finish_time = t_prev + dt"),
+    Mutation("the limit the cycle's top", "lateral acceleration limit", S,
+             "sustained = _window_mean(window, tally, abs(aux[A_AY]))",
+             "sustained = abs(aux[A_AY])"),
+    Mutation("the limit's mean never forgets", "lateral acceleration limit", S,
+             "    if count >= n:\n        tally[0] -= window[k]\n",
+             "    if count >= n:\n        tally[0] -= 0.0 * window[k]\n"),
     # store
     Mutation("cache check skips the checksum", "store: cache hit", "pipeline/job/run.py",
              "storage.verified_provenance(run_dir) is not None",

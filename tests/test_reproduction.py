@@ -108,7 +108,7 @@ def test_the_driver_holds_a_steady_steer_through_the_bend_at_15_mps(corners, dif
     assert _steer_variation_deg(corners[diff, 15.0]) <= 0.2
 
 
-@pytest.mark.xfail(strict=True, reason="0.9-1.5 deg: one slow swing after turn-in while the "
+@pytest.mark.xfail(strict=True, reason="0.9-1.6 deg: one slow swing after turn-in while the "
                    "inner rear is in the air (docs/reproduction.md)")
 @pytest.mark.parametrize("diff", BIASING)
 def test_the_driver_holds_a_steady_steer_through_the_bend_at_27_5_mps(corners, diff):
@@ -154,7 +154,7 @@ def test_table1_cells_within_the_acceptance_band(corners):
     assert max(abs(r) for r in residuals) <= min(0.03 / 0.010, 0.4 / 0.15)
 
 
-@pytest.mark.xfail(strict=True, reason="0.24 deg/g: the slick's degressive cornering stiffness "
+@pytest.mark.xfail(strict=True, reason="0.25 deg/g: the slick's degressive cornering stiffness "
                    "is the model's only source of understeer (docs/reproduction.md)")
 def test_the_open_car_understeers_on_the_steady_circle():
     """ISO 4138 constant radius: a 60/40 front-drive racing saloon understeers a little in its

@@ -23,10 +23,12 @@ from lsd_core.simulate import (
     L_RATE,
     L_STAGE2,
     LAG_FACTOR_FROM,
+    LIMIT_WINDOW_S,
     SolverParams,
     Workspace,
     _lag_coefficients,
     _rk4_step,
+    _window_mean,
     driver_steps,
 )
 from lsd_core.units import GRAVITY_MPS2
@@ -241,6 +243,35 @@ def test_skidpan_ends_at_the_limit_on_the_path(skidpans):
     limits = {k: r.summary.lateral_acceleration_limit_mps2 for k, r in skidpans.items()}
     assert limits["locked"] > limits["open"]
     assert limits["plate"] > limits["open"] and limits["vcp"] > limits["open"]
+
+
+def test_the_limit_is_the_highest_sustained_mean(skidpans):
+    """The limit is the highest mean |a_y| over any LIMIT_WINDOW_S past the hold, not the top
+    of the slip saturation's cycle: rebuilt from the logged channel (0.1 s of rows), and for
+    the open car, whose inner front spins under the saturation, below its peak."""
+    hold_s = inputs("manoeuvre=skidpan").manoeuvre.hold_time_s
+    for kind, run in skidpans.items():
+        ch, s = run.channels, run.summary
+        past = ch["time_s"] >= hold_s
+        rows = round(LIMIT_WINDOW_S / (ch["time_s"][1] - ch["time_s"][0]))
+        ay = np.abs(ch["lateral_acceleration_mps2"][past])
+        means = np.convolve(ay, np.full(rows, 1.0 / rows), mode="valid")
+        assert s.lateral_acceleration_limit_mps2 == pytest.approx(means.max(), abs=0.02), kind
+        assert s.lateral_acceleration_limit_mps2 <= s.peak_lateral_acceleration_mps2, kind
+    open_car = skidpans["open"].summary
+    assert open_car.peak_lateral_acceleration_mps2 - open_car.lateral_acceleration_limit_mps2 > 0.05
+
+
+def test_the_window_mean_is_of_the_last_values_only():
+    """A sine of the window's period on a constant gives the constant once the window is
+    full (NaN before), however many values have passed through it."""
+    n = 40
+    window, tally = np.zeros(n), np.zeros(2)
+    values = 15.0 + 0.3 * np.sin(2.0 * np.pi * np.arange(50 * n) / n)
+    means = np.array([_window_mean(window, tally, v) for v in values])
+    assert np.isnan(means[:n - 1]).all()
+    np.testing.assert_allclose(means[n - 1:], 15.0, rtol=0.0, atol=1e-12)
+    assert _window_mean(window, tally, 55.0) == pytest.approx(15.0 + (55.0 - values[-n]) / n)
 
 
 def test_skidpan_starts_in_steady_state(skidpans):

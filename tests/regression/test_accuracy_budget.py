@@ -15,14 +15,10 @@ import pytest
 
 from pipeline import accuracy
 
-#: A case of each manoeuvre; the open and plate cars' skid pan and steady circle limits (the
-#: inner rear in the air, the inner front at 800 N spinning under the slip saturation) are
-#: outside the budget at 2.5 ms (docs/benchmarks.md: the accuracy table).
+#: A case of each manoeuvre; the open skid pan is the one nearest its budget (its inner front
+#: spinning under the slip saturation, which cycles at 10 Hz: docs/benchmarks.md).
 SAMPLE = ["corner vcp 27.5", "corner open 15", "liftoff open 12 0", "split_mu open",
-          "braking open 0.3", "lap brands_hatch vcp", "steady_circle vcp",
-          pytest.param("skidpan open", marks=pytest.mark.xfail(
-              strict=True, reason="the open car's limit, its inner front at 800 N spinning, "
-                                  "moves 0.07 m/s^2 from 2.5 to 0.25 ms"))]
+          "braking open 0.3", "lap brands_hatch vcp", "steady_circle vcp", "skidpan open"]
 
 
 @pytest.fixture(scope="module")
