@@ -495,16 +495,25 @@ def _off_track(man: ManoeuvreModel, car: VehicleConstants, s_m: float, e_m: floa
 
 
 @jit_inline
-def _clutch_step(diff: DiffModel, state, aux, clutch_nm: float, dt_s: float) -> float:
-    """A controlled differential's clutch torque for the next step: its controller sampled at
-    the step start (the previous step's input torque and lateral acceleration, ``aux``, and
-    the wheel speeds) through its actuator; NaN for a passive differential."""
+def _clutch_command_nm(diff: DiffModel, state, aux) -> float:
+    """A controlled differential's clutch command, its controller sampled with the driver (at
+    a driver sample: the previous step's input torque and lateral acceleration, ``aux``, and
+    the wheel speeds), held until the next sample; NaN for a passive differential."""
     if not diff.controlled:
         return math.nan
-    command = clutch_torque_command_nm(diff, aux[A_TD], state[W_FL] - state[W_FR], aux[A_AY])
+    return clutch_torque_command_nm(diff, aux[A_TD], state[W_FL] - state[W_FR], aux[A_AY])
+
+
+@jit_inline
+def _clutch_step(diff: DiffModel, clutch_nm: float, command_nm: float, dt_s: float) -> float:
+    """A controlled differential's clutch torque for the next step: its actuator's response to
+    the held command; NaN for a passive differential."""
+    if not diff.controlled:
+        return math.nan
     if math.isnan(clutch_nm):  # the start: the actuator has settled on the command
-        return command
-    return clutch_actuator_torque_nm(clutch_nm, command, diff.actuator_time_constant_s, dt_s)
+        return command_nm
+    return clutch_actuator_torque_nm(clutch_nm, command_nm, diff.actuator_time_constant_s,
+                                     dt_s)
 
 
 @jit_inline
@@ -719,7 +728,7 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     aux, log, events = work.aux, out.log, out.events
     memory = DriverState(start.gear, start.speed_integral_m, start.error_integral_ms, 1.0, 1.0,
                          0.0, math.nan)
-    clutch = math.nan
+    clutch = command = math.nan
     # a start with the driven pair at two speeds is slipping (the faster wheel's way)
     mode = STUCK if state[W_FL] == state[W_FR] else (
         LEFT_FASTER if state[W_FL] > state[W_FR] else RIGHT_FASTER)
@@ -776,7 +785,8 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
             if new_memory.gear != memory.gear:
                 n_events = _record(events, n_events, t, EV_GEAR, new_memory.gear + 1)
             memory = new_memory
-        clutch = _clutch_step(diff, state, aux, clutch, dt)
+            command = _clutch_command_nm(diff, state, aux)
+        clutch = _clutch_step(diff, clutch, command, dt)
         commands = Commands(driven.steer_rad, driven.throttle, driven.brake,
                             driven.overall_ratio, clutch)
         new_mode, evaluations = _lock_step(car, tyre, diff, state, commands, mode, work)

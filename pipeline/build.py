@@ -180,12 +180,13 @@ def resolved_solver(node: DictConfig | Mapping[str, Any], kind: str) -> dict[str
     """The solver's settings with its step resolved: ``dt_s`` as given, or, when it is null,
     the manoeuvre kind's step from ``step_s`` (conf/solver: the largest step whose results stay
     inside the accuracy budget, pipeline.accuracy); ``step_s`` itself dropped. Each step of
-    the table is checked as ``dt_s`` is, under its own key."""
+    the table is checked as ``dt_s`` is, under its own key; the log interval only against the
+    step used (a 2.5 ms log of a 2.5 ms manoeuvre is not refused for the corner's 5 ms)."""
     values = plain(node)
     steps = values.pop("step_s", {})
     for name, step in steps.items():
         try:
-            SolverParams(dt_s=step, log_interval_s=values.get("log_interval_s", step))
+            SolverParams(dt_s=step, log_interval_s=step)
         except ParameterError as err:
             raise ParameterError(f"solver.step_s.{name}", step, err.rule) from None
     if values.get("dt_s") is None:

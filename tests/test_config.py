@@ -204,3 +204,12 @@ def test_each_manoeuvre_kind_has_its_step(compose_cfg):
     with pytest.raises(ParameterError, match=r"solver.step_s=.*gives no step for manoeuvre "
                                              r"kind 'skidpan' \(solver.dt_s is null\)"):
         build_inputs(compose_cfg("manoeuvre=skidpan", "~solver.step_s.skidpan"))
+    with pytest.raises(ParameterError,
+                       match=r"^solver.step_s.corner=-0.005: must be between 0 and 0.01 s"):
+        build_inputs(compose_cfg("manoeuvre=skidpan", "solver.step_s.corner=-0.005"))
+    # the log interval is judged against the step in use only, under its own key
+    assert build_inputs(compose_cfg("manoeuvre=skidpan", "solver.log_interval_s=0.0025")) \
+        .solver.log_interval_s == 0.0025
+    with pytest.raises(ParameterError, match=r"^solver.log_interval_s=0.0025: must be a whole "
+                                             r"multiple of dt_s=0.005"):
+        build_inputs(compose_cfg("solver.log_interval_s=0.0025"))

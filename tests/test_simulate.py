@@ -317,6 +317,18 @@ def test_the_driver_samples_at_its_own_rate():
         inputs("solver.dt_s=0.0025", "driver.sample_time_s=0.001").simulate()
 
 
+def test_a_controlled_clutch_is_sampled_with_the_driver():
+    """Its controller is one of the car's controllers, sampled with the driver (a step of 2.5
+    ms, a sample every 5 ms): with a perfect actuator its torque holds between samples and
+    moves at each, so a finer step refines the car alone."""
+    torque = inputs("manoeuvre=split_mu", "diff=active", "diff.actuator_time_constant_s=0",
+                    "solver.dt_s=0.0025", "solver.log_interval_s=0.0025",
+                    "driver.sample_time_s=0.005").simulate().channels["diff_locking_torque_nm"]
+    n = torque.size // 2 * 2
+    assert np.array_equal(torque[1:n:2], torque[0:n:2])  # held between samples
+    assert np.mean(torque[2:n:2] != torque[1:n - 1:2]) > 0.9  # a new command at each
+
+
 @pytest.mark.parametrize(("overrides", "message"), [
     ({"kind": "corner"}, r"manoeuvre.speed_mps=None: required for manoeuvre kind 'corner'"),
     ({"kind": "slalom"}, r"manoeuvre.kind='slalom': must be one of corner, skidpan"),

@@ -20,6 +20,6 @@ slip_saturation_gain: 4.0              # slip saturation PI: throttle scale per 
 slip_saturation_rate_per_s: 10.0       # and its integral: holds a spinning tyre at its peak slip
 brake_slip_saturation: true            # the same on the brake pedal (threshold braking); false: wheels lock
 brake_slip_saturation_gain: 1.0        # a quarter of the throttle's: 3 kN m of brake on a wheel out of gear (1 kg m^2) is a 4x faster loop (4 limit-cycles in neutral, stops 4 % longer)
-sample_time_s: 0.0                    # 0: the driver and its slip saturations sampled every integration step (200 Hz at the corner's 5 ms step, 400 Hz at 2.5 ms: conf/solver); a time (a whole number of steps) keeps the controller while the step is refined
+sample_time_s: 0.0                    # 0: the driver, its slip saturations and a controlled clutch's controller sampled every integration step (200 Hz at the corner's 5 ms step, 400 Hz at 2.5 ms: conf/solver); a time (a whole number of steps) keeps the controller while the step is refined
 upshift_rpm: 8300.0                    # just under the 8500 rpm limiter
 downshift_rpm: 4000.0                  # below the torque band
