@@ -3,7 +3,8 @@
 A circle (the paper's: 30 m radius, right-hand), first at a steady speed, then with an
 acceleration request (a target speed rising at 0.2 g); the test ends when the path error
 exceeds its limit (the paper's 0.2 m) or the speed can no longer follow the request; the
-lateral acceleration limit is the highest lateral acceleration reached while on the path. The
+lateral acceleration limit is the highest the car sustains while on the path, its mean over
+0.1 s (:data:`lsd_core.simulate.LIMIT_WINDOW_S`). The
 lock point is the lateral acceleration at which a locking differential first holds the front
 wheels together once the acceleration request has begun ([PAPER] Sec. 4.1: the plate and VCP
 differentials lock at about 12 m/s^2).
@@ -43,7 +44,7 @@ class SkidpanManoeuvre(Manoeuvre):
     kind: ClassVar[str] = "skidpan"
     description: ClassVar[str] = (
         "the paper's 30 m skid pan: steady, then a 0.2 g speed-up request until the path "
-        "error limit; the limit is the highest lateral acceleration held")
+        "error limit; the limit is the highest lateral acceleration held over 0.1 s")
     start_speed_key: ClassVar[str] = "manoeuvre.initial_speed_mps"
     measured: ClassVar[tuple[Measure, ...]] = (Measure(
         "lock_lateral_acceleration_mps2", "m/s^2",
