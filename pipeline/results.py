@@ -1,13 +1,12 @@
-"""The read side: the job row's spec and a study's stored results as the report, the
-notebook and the catalogue read them, every time series checked against its sha256 before use.
+"""The read side: a study's stored results as the report, the notebook and the catalogue read
+them, every time series checked against its sha256 before use.
 
 A job row (:mod:`pipeline.job.row`, written by :mod:`pipeline.launch.jobs`) is the run's kind,
 its :class:`lsd_core.simulate.Summary` numbers and where its files are, then one column per
 override the job was given (``diff.preload_n``): the columns beyond the spec are what was set,
 and those taking more than one value are what was swept (:func:`swept`).
 
-Imports only :mod:`pipeline.job` (and numpy, pandas): every
-reader builds on it.
+Imports only :mod:`pipeline.job` (and numpy, pandas): every reader builds on it.
 """
 
 from __future__ import annotations

@@ -42,7 +42,7 @@ def _bitmap(flags: Sequence[bool]) -> pa.Buffer:
 def _kind(value: Any) -> str:
     """The column type a value asks for: "null" for None, "other" for one left to
     ``pa.array`` (e.g. a numpy float32, which it keeps as float32)."""
-    if type(value) is float or isinstance(value, float):  # the common case first; np.float64
+    if isinstance(value, float):  # the common case first (np.float64 is a float)
         return "float"
     if value is None:
         return "null"
