@@ -5,12 +5,16 @@ RK4, but a lagging slip whose decay is too fast for it is stepped by its exponen
 same stages (ETDRK4, :func:`_rk4_step`). Deterministic: the same inputs give the same bits.
 Per step, in this order:
 
-1. the driver samples the state (path preview, PI throttle with slip saturation on the
-   previous step's slip, gear) and its commands are held over the step;
-2. the derivative at the step start gives the differential's hold torque and capacity, and
-   :func:`lsd_core.differential.next_lock_mode` sets the stick/slip mode for the step (when
-   it changes, or the wheel speeds are merged on sticking, the derivative is evaluated again);
-3. the four RK4 stages are taken with that mode held, so the mode never chatters inside a step.
+1. the tyres' loads, slips and forces at the step start (they depend on the state alone);
+2. at a driver sample, the driver reads them with the state (path preview, PI throttle with
+   slip saturation on the slips of this instant, gear), as a controlled clutch's controller
+   does, and its commands are held until the next sample: what a controller sees does not
+   lag by a step, which would make its loop depend on the step at first order;
+3. the rest of the derivative at the step start gives the differential's hold torque and
+   capacity, and :func:`lsd_core.differential.next_lock_mode` sets the stick/slip mode for
+   the step (when it changes, or the wheel speeds are merged on sticking, the derivative is
+   evaluated again);
+4. the four RK4 stages are taken with that mode held, so the mode never chatters inside a step.
 
 Why it is stable: the stiffest modes are the lagging slips' decay, rate |Vcx| / sigma (120 1/s
 at 28 m/s on a loaded slick, 560 1/s on a wheel near lift-off, where the relaxation length
@@ -148,7 +152,9 @@ from lsd_core.vehicle import (
     X,
     Y,
     derivatives,
+    driveline_derivatives,
     steady_straight_state,
+    tyre_forces,
 )
 
 # end reasons of the compiled loop
@@ -497,8 +503,9 @@ def _off_track(man: ManoeuvreModel, car: VehicleConstants, s_m: float, e_m: floa
 @jit_inline
 def _clutch_command_nm(diff: DiffModel, state, aux) -> float:
     """A controlled differential's clutch command, its controller sampled with the driver (at
-    a driver sample: the previous step's input torque and lateral acceleration, ``aux``, and
-    the wheel speeds), held until the next sample; NaN for a passive differential."""
+    a driver sample: the input torque and lateral acceleration of the state under the held
+    commands, ``aux``, and the wheel speeds), held until the next sample; NaN for a passive
+    differential."""
     if not diff.controlled:
         return math.nan
     return clutch_torque_command_nm(diff, aux[A_TD], state[W_FL] - state[W_FR], aux[A_AY])
@@ -543,7 +550,7 @@ def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, st
                  task: DriverTask, dt_s: float,
                  memory: DriverState) -> tuple[Commands, DriverState, float]:
     """The driver sampled at the step start: path steering, PI throttle and brake with their
-    slip saturations (on the previous step's slips, ``aux``), gear. A shift takes the
+    slip saturations (on the slips and loads of the state, ``aux``), gear. A shift takes the
     gearbox's shift time, in neutral (no engine torque at the differential, the engine's
     inertia off it: a sequential gearbox's ignition cut), with the new gear engaged after it.
     Once ``task.released``, the throttle is closed and the steer (as it was at the release)
@@ -617,12 +624,15 @@ def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, st
 
 @jit_inline
 def _lock_step(car: VehicleConstants, tyre, diff: DiffModel, state, commands: Commands,
-               mode: int, work: Workspace) -> tuple[int, int]:
-    """Derivative at the step start and the lock mode for the step (the lock-up rule of
-    :func:`lsd_core.differential.next_lock_mode`; on a change, or wheel speeds merged on
-    sticking, the derivative again). Returns (mode, derivative evaluations)."""
+               mode: int, body_forces: tuple[float, float, float],
+               work: Workspace) -> tuple[int, int]:
+    """Derivative at the step start, its tyres' part already in ``work`` (``body_forces``:
+    :func:`lsd_core.vehicle.tyre_forces` at the state, before the driver's sample), and the
+    lock mode for the step (the lock-up rule of :func:`lsd_core.differential.next_lock_mode`;
+    on a change, or wheel speeds merged on sticking, the derivative again). Returns (mode,
+    derivative evaluations)."""
     k1, aux = work.k1, work.aux
-    derivatives(car, tyre, diff, state, commands, mode, k1, aux)
+    driveline_derivatives(car, diff, state, commands, mode, body_forces, k1, aux)
     if diff.spool:
         return mode, 1
     new_mode, w_l, w_r = next_lock_mode(mode, state[W_FL], state[W_FR], aux[A_TROAD],
@@ -630,7 +640,8 @@ def _lock_step(car: VehicleConstants, tyre, diff: DiffModel, state, commands: Co
     if new_mode == mode and w_l == state[W_FL] and w_r == state[W_FR]:
         return mode, 1
     state[W_FL], state[W_FR] = w_l, w_r
-    derivatives(car, tyre, diff, state, commands, new_mode, k1, aux)
+    driveline_derivatives(car, diff, state, commands, new_mode,
+                          tyre_forces(car, tyre, state, aux, k1), k1, aux)
     return new_mode, 2
 
 
@@ -737,11 +748,11 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
     end = RUNNING
     finish_time, peak_ay, limit_ay, max_error = math.nan, 0.0, math.nan, 0.0
     window, tally = np.zeros(stepping.limit_window_steps), np.zeros(2)
-    # slip state for the first throttle sample
-    driven = Commands(state[STEER], 0.0, 0.0, car.overall_ratios[start.gear], math.nan)
+    # the commands before the first driver sample
+    driven = commands = Commands(state[STEER], 0.0, 0.0, car.overall_ratios[start.gear],
+                                 math.nan)
     cut = 0.0
-    derivatives(car, tyre, diff, state, driven, mode, work.k1, aux)
-    n_eval = 1
+    n_eval = 0
     step = 0
     for step in range(stepping.max_steps + 1):
         t = step * dt
@@ -777,7 +788,11 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
             finish_time = t_prev + dt * (total_length - s_prev) / (s - s_prev)
         if end != RUNNING:
             break
+        # the tyres at the step start: the loads and slips a driver sample reads are the state's
+        forces = tyre_forces(car, tyre, state, aux, work.k1)
         if step % stepping.driver_every == 0:  # a driver sample; held between them
+            if diff.controlled:  # its controller reads the input torque and a_y of the state
+                driveline_derivatives(car, diff, state, commands, mode, forces, work.k1, aux)
             driven, new_memory, cut = _driver_step(
                 path, gains, car, tyre, state, aux,
                 DriverTask(where, target, target_rate, t >= man.release_time_s,
@@ -789,7 +804,8 @@ def _run(car: VehicleConstants, tyre, diff: DiffModel, path: Path, gains: Driver
         clutch = _clutch_step(diff, clutch, command, dt)
         commands = Commands(driven.steer_rad, driven.throttle, driven.brake,
                             driven.overall_ratio, clutch)
-        new_mode, evaluations = _lock_step(car, tyre, diff, state, commands, mode, work)
+        new_mode, evaluations = _lock_step(car, tyre, diff, state, commands, mode, forces,
+                                           work)
         n_eval += evaluations
         if aux[A_AXLES_LIFTED] >= 2.0:
             end = FAIL_TWO_WHEELS

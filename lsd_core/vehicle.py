@@ -80,7 +80,8 @@ A_TROAD = 20  # external torque on each wheel, -Fx R - T_rr - T_brake, four whee
 A_ROLL_MOMENT = 31  # roll moment the suspension carries to the body (N m)
 A_AXLES_LIFTED = 32  # axles with an inner wheel off the ground (0, 1 or 2: on two wheels)
 A_LAG_RATE = 33  # the lagging slips' decay rates |Vcx| / sigma (1/s), four wheels, 33..36
-N_AUX = 37
+A_TTYRE = 37  # the tyre's torque on each wheel, -Fx R - T_rr (A_TROAD without the brake), 37..40
+N_AUX = 41
 
 
 class VehicleConstants(NamedTuple):
@@ -540,7 +541,7 @@ def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray, aux: np.ndarray,
         sum_fy += fyb
         sum_mz += xi * fyb - yi * fxb + mz
         t_rr = rolling_resistance_force_n(c, fz) * c.wheel_radius_m * math.tanh(state[W_FL + i])
-        aux[A_TROAD + i] = -fx * c.wheel_radius_m - t_rr
+        aux[A_TTYRE + i] = aux[A_TROAD + i] = -fx * c.wheel_radius_m - t_rr
         rolling_power += t_rr * state[W_FL + i]
     dstate[ROLLING_WORK] = rolling_power
     return sum_fx, sum_fy, sum_mz
@@ -585,15 +586,28 @@ def derivatives(c: VehicleConstants, tyre, diff: DiffModel, state: np.ndarray,
     """State derivative of the 8-DOF car (and its aux outputs) for held driver commands.
 
     ``lock_mode`` is the differential's stick/slip mode, held over the step. Writes ``dstate``
-    (length N_STATE) and ``aux`` (length N_AUX).
+    (length N_STATE) and ``aux`` (length N_AUX): :func:`tyre_forces`, which depends on the
+    state alone, then :func:`driveline_derivatives`.
     """
-    sum_fx, sum_fy, sum_mz = tyre_forces(c, tyre, state, aux, dstate)
+    driveline_derivatives(c, diff, state, commands, lock_mode,
+                          tyre_forces(c, tyre, state, aux, dstate), dstate, aux)
+
+
+@jit_inline
+def driveline_derivatives(c: VehicleConstants, diff: DiffModel, state: np.ndarray,
+                          commands: Commands, lock_mode: int,
+                          body_forces: tuple[float, float, float], dstate: np.ndarray,
+                          aux: np.ndarray) -> None:
+    """The rows of :func:`derivatives` the commands act on (brakes, engine, differential and
+    wheels, body, steering lag), from the tyres' ``body_forces`` (sum Fx, sum Fy, sum Mz) and
+    aux rows as :func:`tyre_forces` left them for ``state``."""
+    sum_fx, sum_fy, sum_mz = body_forces
     # the brakes act on each wheel, outside the differential
     brake_power = 0.0
     if commands.brake > 0.0:
         for i in range(4):
             t_brake = brake_torque_nm(c, i, commands.brake, state[W_FL + i])
-            aux[A_TROAD + i] -= t_brake
+            aux[A_TROAD + i] = aux[A_TTYRE + i] - t_brake
             brake_power += t_brake * state[W_FL + i]
     dstate[BRAKE_WORK] = brake_power
     # wheels and driveline: the front pair through the differential, the rear wheels free

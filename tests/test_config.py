@@ -192,7 +192,7 @@ def test_each_manoeuvre_kind_has_its_step(compose_cfg):
     """solver.dt_s null: the step is the manoeuvre kind's from solver.step_s; an explicit
     dt_s wins; the physics config (and so the run id) holds the step used, not the table."""
     assert build_inputs(compose_cfg()).solver.dt_s == 0.005  # the corner
-    assert build_inputs(compose_cfg("manoeuvre=skidpan")).solver.dt_s == 0.0025
+    assert build_inputs(compose_cfg("manoeuvre=lap")).solver.dt_s == 0.0025
     assert build_inputs(compose_cfg("manoeuvre=skidpan", "solver.dt_s=0.001")).solver.dt_s \
         == 0.001
     physics = physics_config(compose_cfg())
@@ -208,7 +208,7 @@ def test_each_manoeuvre_kind_has_its_step(compose_cfg):
                        match=r"^solver.step_s.corner=-0.005: must be between 0 and 0.01 s"):
         build_inputs(compose_cfg("manoeuvre=skidpan", "solver.step_s.corner=-0.005"))
     # the log interval is judged against the step in use only, under its own key
-    assert build_inputs(compose_cfg("manoeuvre=skidpan", "solver.log_interval_s=0.0025")) \
+    assert build_inputs(compose_cfg("manoeuvre=lap", "solver.log_interval_s=0.0025")) \
         .solver.log_interval_s == 0.0025
     with pytest.raises(ParameterError, match=r"^solver.log_interval_s=0.0025: must be a whole "
                                              r"multiple of dt_s=0.005"):

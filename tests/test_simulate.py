@@ -329,6 +329,25 @@ def test_a_controlled_clutch_is_sampled_with_the_driver():
     assert np.mean(torque[2:n:2] != torque[1:n - 1:2]) > 0.9  # a new command at each
 
 
+@pytest.mark.parametrize(("overrides", "within_s"), [
+    (("manoeuvre=lap", "track=oschersleben", "diff=open"), 2e-4),
+    (("manoeuvre=split_mu", "diff=active"), 5e-4),
+])
+def test_the_controllers_read_the_state_of_their_sample(overrides, within_s):
+    """The driver's slip saturations and a controlled clutch's controller read the slips,
+    loads and input torque of the state at their sample, not of the step before, which would
+    put a delay of one car step in their loops, a first-order error (the open car's lap 2.6
+    ms, the controlled clutch's split-friction run 1.2 ms). With both at 400 Hz, halving the
+    car's step moves the time of a run they act on by far less than the 1 ms budget."""
+    def time_s(dt_s):
+        summary = inputs(*overrides, f"solver.dt_s={dt_s}", "driver.sample_time_s=0.0025"
+                         ).simulate().summary
+        assert summary.status == "ok"
+        return summary.lap_time_s if "manoeuvre=lap" in overrides else summary.manoeuvre_time_s
+
+    assert abs(time_s(0.00125) - time_s(0.0025)) < within_s
+
+
 @pytest.mark.parametrize(("overrides", "message"), [
     ({"kind": "corner"}, r"manoeuvre.speed_mps=None: required for manoeuvre kind 'corner'"),
     ({"kind": "slalom"}, r"manoeuvre.kind='slalom': must be one of corner, skidpan"),

@@ -15,10 +15,11 @@ import pytest
 
 from pipeline import accuracy
 
-#: A case of each manoeuvre; the open skid pan is the one nearest its budget (its inner front
-#: spinning under the slip saturation, which cycles at 10 Hz: docs/benchmarks.md).
-SAMPLE = ["corner vcp 27.5", "corner open 15", "liftoff open 12 0", "split_mu open",
-          "braking open 0.3", "lap brands_hatch vcp", "steady_circle vcp", "skidpan open"]
+#: A case of each manoeuvre, where they differ those whose controllers act most: the
+#: controlled clutch's split-friction time is the number nearest its budget, the open car's
+#: Oschersleben lap the one with the most slip saturation (docs/benchmarks.md).
+SAMPLE = ["corner vcp 27.5", "corner open 15", "liftoff open 12 0", "split_mu active",
+          "braking open 0.3", "lap oschersleben open", "steady_circle vcp", "skidpan open"]
 
 
 @pytest.fixture(scope="module")
