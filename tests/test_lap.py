@@ -220,14 +220,15 @@ def test_the_driveline_loss_is_what_the_wheels_do_not_get():
 
 def test_halving_the_step_moves_the_lap_time_by_under_5_ms(lap):
     """With the driver running every step, halving the step moves the lap time by less than
-    5 ms; with it sampled every 2.5 ms still, the car alone refined, by less than the
-    numerics' budget (1 ms; pipeline.accuracy)."""
+    5 ms; with it sampled every 2.5 ms still, the car alone refined, by less than a tenth of
+    the numerics' budget (1 ms; pipeline.accuracy): the driver reads the state of its
+    sample, so what is left is the car's own fourth-order error."""
     halved = inputs(*LAP, "solver.dt_s=0.00125").simulate().summary
     pinned = inputs(*LAP, "solver.dt_s=0.00125", "driver.sample_time_s=0.0025"
                     ).simulate().summary
     assert halved.status == pinned.status == "ok"
     assert abs(halved.lap_time_s - lap.summary.lap_time_s) < 0.005
-    assert abs(pinned.lap_time_s - lap.summary.lap_time_s) < 0.001
+    assert abs(pinned.lap_time_s - lap.summary.lap_time_s) < 0.0001
 
 
 def test_an_axle_beyond_an_edge_is_off_the_track():
