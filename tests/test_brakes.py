@@ -24,8 +24,10 @@ from lsd_core.vehicle import (
     Commands,
     brake_torque_nm,
     derivatives,
+    driveline_derivatives,
     front_brake_share,
     steady_straight_state,
+    tyre_forces,
 )
 
 BRAKING = ("manoeuvre=braking",)
@@ -81,6 +83,26 @@ def test_the_brakes_act_on_each_wheel_and_their_power_is_counted():
     assert braked[BRAKE_WORK] == pytest.approx(
         sum(t * state[W_FL + i] for i, t in enumerate(torques)), rel=1e-12)
     np.testing.assert_array_equal(free[:W_FL], braked[:W_FL])  # the body: same tyre forces
+
+
+def test_the_driveline_part_again_on_the_same_tyres_leaves_no_brake_behind():
+    """A step evaluates the tyres once and the command-dependent rest of the derivative after
+    the driver's sample (twice for a controlled clutch: its controller reads the held
+    commands' input torque, then the new commands act): released after a braked call, the
+    second call is the derivative without a pedal, to the bit."""
+    run = inputs(*BRAKING)
+    car, tyre, diff = car_constants(run), run.tyre.coefficients, run.diff.model()
+    state, _ = steady_straight_state(car, run.tyre, 25.0, car.overall_ratios[2])
+    released = Commands(0.0, 0.0, 0.0, car.overall_ratios[2], math.nan)
+    fresh, fresh_aux = np.empty(N_STATE), np.empty(N_AUX)
+    derivatives(car, tyre, diff, state, released, STUCK, fresh, fresh_aux)
+    again, aux = np.empty(N_STATE), np.empty(N_AUX)
+    forces = tyre_forces(car, tyre, state, aux, again)
+    driveline_derivatives(car, diff, state, released._replace(brake=0.5), STUCK, forces,
+                          again, aux)
+    driveline_derivatives(car, diff, state, released, STUCK, forces, again, aux)
+    np.testing.assert_array_equal(again, fresh)
+    np.testing.assert_array_equal(aux, fresh_aux)
 
 
 def test_a_stop_takes_the_friction_limited_distance(threshold_stop):
