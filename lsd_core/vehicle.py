@@ -541,7 +541,7 @@ def tyre_forces(c: VehicleConstants, tyre, state: np.ndarray, aux: np.ndarray,
         sum_fy += fyb
         sum_mz += xi * fyb - yi * fxb + mz
         t_rr = rolling_resistance_force_n(c, fz) * c.wheel_radius_m * math.tanh(state[W_FL + i])
-        aux[A_TTYRE + i] = aux[A_TROAD + i] = -fx * c.wheel_radius_m - t_rr
+        aux[A_TTYRE + i] = -fx * c.wheel_radius_m - t_rr
         rolling_power += t_rr * state[W_FL + i]
     dstate[ROLLING_WORK] = rolling_power
     return sum_fx, sum_fy, sum_mz
@@ -602,16 +602,14 @@ def driveline_derivatives(c: VehicleConstants, diff: DiffModel, state: np.ndarra
     wheels, body, steering lag), from the tyres' ``body_forces`` (sum Fx, sum Fy, sum Mz) and
     aux rows as :func:`tyre_forces` left them for ``state``."""
     sum_fx, sum_fy, sum_mz = body_forces
-    # the brakes act on each wheel, outside the differential (A_TROAD set from A_TTYRE either
-    # way, so a second call on the same tyres, with other commands, leaves no brake behind)
+    # the brakes act on each wheel, outside the differential (A_TROAD is written here alone,
+    # from the tyre's A_TTYRE: a second call on the same tyres leaves no brake behind)
     brake_power = 0.0
-    if commands.brake > 0.0:
-        for i in range(4):
-            t_brake = brake_torque_nm(c, i, commands.brake, state[W_FL + i])
-            aux[A_TROAD + i] = aux[A_TTYRE + i] - t_brake
-            brake_power += t_brake * state[W_FL + i]
-    else:
-        aux[A_TROAD:A_TROAD + 4] = aux[A_TTYRE:A_TTYRE + 4]
+    for i in range(4):
+        t_brake = (brake_torque_nm(c, i, commands.brake, state[W_FL + i])
+                   if commands.brake > 0.0 else 0.0)
+        aux[A_TROAD + i] = aux[A_TTYRE + i] - t_brake
+        brake_power += t_brake * state[W_FL + i]
     dstate[BRAKE_WORK] = brake_power
     # wheels and driveline: the front pair through the differential, the rear wheels free
     road_fl, road_fr = aux[A_TROAD], aux[A_TROAD + 1]
