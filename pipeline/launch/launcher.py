@@ -10,9 +10,10 @@ undone first) with Hydra's own override parser and applicator (typed by the stru
 schemas), then sets what Hydra derives from the overrides (``hydra.overrides.task``,
 ``hydra.job.override_dirname``, job id and num, the output folder).
 
-It checks itself before any job runs: for the first job of every structure and a sample of
-the others, the config it built must equal Hydra's own composition, else the sweep stops with
-one line naming the job and the first key that differs.
+It checks itself before any job runs: for an even sample of the jobs from the first (each
+way a job's config is built: a structure's fresh composition and one restored from the jobs
+before), the config it built must equal Hydra's own composition, else the sweep stops with one
+line naming the job and the first key that differs.
 
 Jobs then run through :func:`run_study_job`, Hydra's ``run_job`` semantics (job directories,
 ``.hydra/`` files, logging, callbacks, return values as with the basic launcher) without its
@@ -71,8 +72,8 @@ from pipeline.launch.sweeper import covering_subset, group_checker, is_structura
 
 log = logging.getLogger(__name__)
 
-#: Jobs whose configs are checked against Hydra's composition beyond the first of each
-#: structure (spread evenly over the sweep).
+#: Jobs whose configs are checked against Hydra's composition (spread evenly over the sweep,
+#: from the first).
 CHECK_SAMPLE = 3
 #: Cached texts of scalar items (YamlBlocks) kept at most, beyond those of the composed data.
 SCALAR_TEXTS = 4096
@@ -456,13 +457,14 @@ def patched(plain: dict[str, Any], fields: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def checked_jobs(job_overrides: Sequence[Sequence[str]], split) -> list[int]:
-    """Indices to check: the first job of every structure and an even sample of the rest."""
-    first: dict[tuple[str, ...], int] = {}
-    for i, overrides in enumerate(job_overrides):
-        first.setdefault(split(overrides)[0], i)
+def checked_jobs(job_overrides: Sequence[Sequence[str]]) -> list[int]:
+    """Indices to check: an even sample of :data:`CHECK_SAMPLE` jobs from the first. The first
+    is its structure's fresh composition with its values applied, a later one of a structure
+    a config restored from the jobs before it: the two paths a job config is built by, the
+    same for every structure (a check composes with Hydra, 0.1-0.3 s, so one per structure
+    would cost a sweep of many structures more than its jobs)."""
     step = max(1, len(job_overrides) // CHECK_SAMPLE)
-    return sorted(set(first.values()) | set(range(0, len(job_overrides), step)))
+    return list(range(0, len(job_overrides), step))
 
 
 # The sweep a forked worker runs (set in the parent before the pool forks).
@@ -668,7 +670,7 @@ class StudyLauncherBase(Launcher):
         cache = self._prepared_cache(job_overrides)
         _SWEEP.update(cache=cache, jobs=job_overrides, first=initial_job_idx)
         try:
-            _stop_on_difference(map(_check_job, checked_jobs(job_overrides, cache.split)))
+            _stop_on_difference(map(_check_job, checked_jobs(job_overrides)))
         finally:
             _SWEEP.clear()
         return cache
@@ -680,7 +682,7 @@ class StudyLauncherBase(Launcher):
         assert self.task_function is not None
         master = self.config
         cache = self._prepared_cache(job_overrides)
-        checks = checked_jobs(job_overrides, cache.split)
+        checks = checked_jobs(job_overrides)
         n_workers = workers(self.n_jobs, len(job_overrides))
         log.info(f"Launching {len(job_overrides)} jobs locally, {n_workers} worker"
                  f"{'s' if n_workers > 1 else ''}, {len(cache.bases)} composition"

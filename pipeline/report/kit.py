@@ -75,6 +75,29 @@ def pyplot():
     return plt
 
 
+#: A panel figure's fixed margins (inches): room for a y axis's tick labels (five characters)
+#: and label, an x axis's and a title; a suptitle's row above.
+PANEL_MARGINS_IN = {"left": 0.8, "right": 0.12, "bottom": 0.5, "top": 0.3, "suptitle": 0.28,
+                    "col_gap": 0.85, "row_gap": 0.38}
+
+
+def panels(rows: int, cols: int, size_in: tuple[float, float], suptitle: bool = False,
+           **subplot_kw: Any):
+    """A figure of ``rows`` x ``cols`` axes (``pyplot().subplots``) on the fixed margins of
+    :data:`PANEL_MARGINS_IN`, the top widened for a suptitle if ``suptitle``. The look of a
+    constrained layout without its layout pass, which costs a third of a figure's drawing
+    (a report draws on the same shapes each time, so its margins are set once, by eye)."""
+    m = PANEL_MARGINS_IN
+    width_in, height_in = size_in
+    top_in = m["top"] + (m["suptitle"] if suptitle else 0.0)
+    axes_w = (width_in - m["left"] - m["right"] - (cols - 1) * m["col_gap"]) / cols
+    axes_h = (height_in - m["bottom"] - top_in - (rows - 1) * m["row_gap"]) / rows
+    return pyplot().subplots(rows, cols, figsize=size_in, gridspec_kw={
+        "left": m["left"] / width_in, "right": 1.0 - m["right"] / width_in,
+        "bottom": m["bottom"] / height_in, "top": 1.0 - top_in / height_in,
+        "wspace": m["col_gap"] / axes_w, "hspace": m["row_gap"] / axes_h}, **subplot_kw)
+
+
 #: Figure metadata left out so the same results give the same bytes.
 FIGURE_METADATA = {"png": {"Software": None}, "svg": {"Date": None}}
 

@@ -27,7 +27,7 @@ from pipeline.report.kit import (
     fmt,
     html_table,
     legend,
-    pyplot,
+    panels,
     save,
 )
 from pipeline.results import Study
@@ -56,7 +56,7 @@ def _missing(ax, names: list[str], study: Study, what: str) -> None:
 def _characteristics_panels(study: Study, what: str, second: str):
     """Two side-by-side axes and the locking table and ``second`` characteristics table, or
     None for the tables (marked on the figure as a gap) when either is missing."""
-    fig, axes = pyplot().subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    fig, axes = panels(1, 2, (10, 4))
     tables = (study.characteristics.get(storage.LOCKING),
               study.characteristics.get(second))
     if any(t is None for t in tables):
@@ -120,8 +120,7 @@ def fig_vc(study: Study, out: Path) -> list[Path]:
 
 def fig_vcp(study: Study, out: Path) -> list[Path]:
     """Fig. 4b: normalised VCP locking torque against omega_d at several input torques."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(10, 4), constrained_layout=True)  # the others' width
+    fig, ax = panels(1, 1, (10, 4))  # the others' width
     table = study.characteristics.get(storage.LOCKING)
     if table is None:
         _missing(ax, ["characteristics"], study, "Fig. 4")
@@ -150,8 +149,7 @@ def _accelerating(ts: pd.DataFrame) -> pd.DataFrame:
 
 def fig_skidpan(study: Study, out: Path) -> list[Path]:
     """Fig. 6: (a) road wheel angle and (b) front wheel speed difference vs lateral accel."""
-    plt = pyplot()
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    fig, (ax_a, ax_b) = panels(1, 2, (10, 4))
     missing = []
     for kind in PAPER_DIFFS:
         row = study.run("skidpan", kind)
@@ -179,8 +177,7 @@ def fig_skidpan(study: Study, out: Path) -> list[Path]:
 
 def fig_skidpan_vcp(study: Study, out: Path) -> list[Path]:
     """Fig. 7: VCP on the skid pan, (a) front tyre loads, (b) front wheel speeds."""
-    plt = pyplot()
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    fig, (ax_a, ax_b) = panels(1, 2, (10, 4))
     row = study.run("skidpan", "vcp")
     if row is None:
         _missing(ax_a, ["vcp"], study, "Fig. 7")
@@ -204,8 +201,7 @@ def fig_skidpan_vcp(study: Study, out: Path) -> list[Path]:
 
 def fig_corner(study: Study, out: Path, speed: float, name: str) -> list[Path]:
     """Figs. 8/10: steer, throttle, differential and total yaw moment vs time."""
-    plt = pyplot()
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True, sharex=True)
+    fig, axes = panels(2, 2, (10, 7), suptitle=True, sharex=True)
     missing = []
     for kind in PAPER_DIFFS:
         row = study.run("corner", kind, speed)
@@ -240,9 +236,7 @@ def fig_saturation(study: Study, out: Path, speed: float, name: str) -> list[Pat
     """Figs. 9/11: front tyre force saturation, open and VCP: each force over its pure-slip
     limit (mu Fz at the current load), and their combination, sqrt((Fx/Fx,peak)^2 +
     (Fy/Fy,peak)^2), the use of the friction ellipse (1 = the tyre gives all it can)."""
-    plt = pyplot()
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True, sharex=True,
-                             sharey=True)
+    fig, axes = panels(2, 2, (10, 7), suptitle=True, sharex=True, sharey=True)
     missing = []
     for r, kind in enumerate(("open", "vcp")):
         row = study.run("corner", kind, speed)
