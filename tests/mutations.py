@@ -97,8 +97,7 @@ MUTATIONS = [
     Mutation("critical torque slope", "T_dd, T_dc", P,
              "slope = ramp - housing_friction", "slope = ramp + housing_friction"),
     Mutation("regions swapped", "Eqs. 1-2 regions", P,
-             "np.where(np.abs(t_d) < t_crit, preload, ramp)",
-             "np.where(np.abs(t_d) < t_crit, ramp, preload)"),
+             "return np.maximum(ramp, preload)", "return np.minimum(ramp, preload)"),
     Mutation("drive and coast ramps swapped", "Eqs. 1-2 regions (drive/coast)", P,
              "np.where(t_d >= 0.0, self.ramp_angle_drive_deg,\n"
              "                                    self.ramp_angle_coast_deg)",

@@ -131,19 +131,22 @@ class PlateParams:
                                           self.c_mu2_per_rpm * RPM_PER_RADPS, self.c_mu3)
 
     def locking_torque_nm(self, t_d_nm, omega_d_radps):
-        """T_p of [PAPER] Eqs. 1-3: preload region below T_dd/T_dc, ramp region above."""
+        """T_p of [PAPER] Eqs. 1-3: preload region below T_dd/T_dc, ramp region above.
+
+        That is the larger of Eqs. 1 and 2: T_lr - T_lp = s |T_d| - mu_p F_p Z R_m with s the
+        ramp's slope less A_p (:func:`plate_critical_torque_nm`), which is negative below
+        |T_crit| and positive above it, and never positive when s <= 0 (T_crit infinite).
+        """
         t_d = np.asarray(t_d_nm, dtype=float)
         mu_p = self.friction_coefficient(omega_d_radps)
         angle = np.radians(np.where(t_d >= 0.0, self.ramp_angle_drive_deg,
                                     self.ramp_angle_coast_deg))
         ro, ri, z = self.plate_outer_radius_m, self.plate_inner_radius_m, self.friction_faces
-        t_crit = plate_critical_torque_nm(angle, self.ramp_friction, self.ramp_radius_m, mu_p,
-                                          self.preload_n, z, ro, ri, self.housing_friction)
         ramp = plate_ramp_locking_torque_nm(t_d, angle, self.ramp_friction,
                                             self.ramp_radius_m, mu_p, z, ro, ri)
         preload = plate_preload_locking_torque_nm(t_d, self.preload_n, mu_p, z, ro, ri,
                                                   self.housing_friction)
-        return np.where(np.abs(t_d) < t_crit, preload, ramp)
+        return np.maximum(ramp, preload)
 
     def critical_torques_nm(self, omega_d_radps: float = 0.0) -> tuple[float, float]:
         """(T_dd, T_dc): drive (> 0) and coast (< 0) critical input torques at omega_d."""
