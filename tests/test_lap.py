@@ -270,8 +270,11 @@ def test_a_car_that_leaves_the_track_fails_naming_where():
                      channels["y_m"] + arm * np.sin(heading)]
         room = np.minimum(*edge_room(axle, track))
         beyond = np.maximum(beyond, -room - 0.5 * track_m)
-    assert np.all(beyond[:-5] < 0.05)  # on the track until the end ...
-    assert beyond[-1] > -0.05  # ... where an axle is off it
+    # the run's check is in the race line's frame with the edges' room linear between the
+    # line's samples 5 m apart: within about 0.1 m of the track file's own geometry (0.02-0.07
+    # m at the crossing in runs of path gains 0.010-0.015)
+    assert np.all(beyond[:-5] < 0.1)  # on the track until the end ...
+    assert beyond[-1] > -0.1  # ... where an axle is off it
     where = (channels["distance_m"][-1] - lap_.line_m) % lap_.circuit.lap_length_m
     assert float(reason.group(1).replace(",", "")) == pytest.approx(where, abs=3.0)
 

@@ -47,7 +47,7 @@ def test_open_differential_is_slowest_on_the_limit(corners, speed, margin_s):
 
 
 @pytest.mark.xfail(strict=True, reason="the locked car is 3.8 ms slower at 15 m/s: its spool's "
-                   "understeer runs it 0.12 m wide (docs/reproduction.md)")
+                   "understeer runs it 0.11 m wide (docs/reproduction.md)")
 def test_all_differentials_take_the_same_time_at_15_mps(corners):
     """Table 1: 13.240 s for every differential at 15 m/s (spread within 0.002 s)."""
     times = _times(corners, 15.0)
@@ -82,8 +82,6 @@ def test_differential_yaw_moment_reverses_after_turn_in_at_27_5_mps(corners, dif
     assert 2.0 <= time_s[reversal] <= 3.0
 
 
-@pytest.mark.xfail(strict=True, reason="2.8 kN m: the driver's yaw rate feedback takes the "
-                   "turn-in peak off (docs/reproduction.md)")
 @pytest.mark.parametrize("diff", BIASING)
 def test_turn_in_total_yaw_moment_at_27_5_mps(corners, diff):
     """Sec. 4.2, Fig. 10d: the total turn-in yaw moment exceeds 3 kN m (paper: over 4)."""
@@ -108,7 +106,7 @@ def test_the_driver_holds_a_steady_steer_through_the_bend_at_15_mps(corners, dif
     assert _steer_variation_deg(corners[diff, 15.0]) <= 0.2
 
 
-@pytest.mark.xfail(strict=True, reason="0.9-1.6 deg: one slow swing after turn-in while the "
+@pytest.mark.xfail(strict=True, reason="0.8-1.4 deg: one slow swing after turn-in while the "
                    "inner rear is in the air (docs/reproduction.md)")
 @pytest.mark.parametrize("diff", BIASING)
 def test_the_driver_holds_a_steady_steer_through_the_bend_at_27_5_mps(corners, diff):
@@ -122,7 +120,7 @@ def test_open_needs_the_most_steer_at_27_5_mps(corners):
     assert max(steer, key=steer.get) == "open"
 
 
-@pytest.mark.xfail(strict=True, reason="6.3 deg: the open car holds its line on a loaded "
+@pytest.mark.xfail(strict=True, reason="6.2 deg: the open car holds its line on a loaded "
                    "inner front (docs/reproduction.md)")
 def test_open_steers_almost_10_degrees_at_27_5_mps(corners):
     """Sec. 4.2: "almost 10 deg" of road wheel angle: 8-12 deg at its peak."""

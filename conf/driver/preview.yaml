@@ -5,7 +5,7 @@
 # on the slip angle it steers the front tyres to, as the paper's driver.
 path_error_gain_radpm: 0.15            # K_p (Kapania and Gerdes: 0.053 rad/m with x_la 14.2 m)
 lookahead_distance_m: 30.0             # x_la: damps the lateral error through the course error
-feedforward_window_s: [0.0, 0.25]      # the curvature ahead, averaged over this preview: turn-in ramp
+feedforward_window_s: [0.0, 0.22]      # the curvature ahead, averaged over this preview (the turn-in ramp): 0.20-0.22 s hold the 27.5 m/s bend closest (0.142-0.144 m; 0.25 s: 0.165, 0.15 s: 0.151), the longest of them for the gentlest turn-in
 understeer_gradient_degpg: 0.5         # K_ug of the driver's steady-state model (the integral trims)
 yaw_rate_gain_s: 0.3                   # K_r: rad of steer per rad/s of yaw rate beyond the line's (V kappa_ahead): damps the car-driver loop on the limit (0.1 left the locked car swinging by 6.5 deg at 27.5 m/s, 0.5 steers the open car off its line); a yaw rate state feedback, as linear optimal preview drivers have (Sharp, Casanova and Symonds, VSD 33 (2000))
 path_error_integral_gain_radpms: 0.1   # trims the steady offset on long bends and the skid pan; 0.3 adds a slow swing after turn-in
