@@ -14,7 +14,16 @@ path's heading averaged over a window of the same length centred on the car: the
 the line the feedforward steers, so the feedback does not resist the turn-in (on a straight or
 an arc it is the path's own heading). A leaky integral of
 the lateral error (time constant ``path_error_integral_time_s``) that trims the feedforward's
-model error on a long bend or a skid pan and forgets a bend soon after it. The command is
+model error on a long bend or a skid pan and forgets a bend soon after it. The path gains
+are given at a reference speed and scheduled with speed (:func:`scheduled_path_gains`) so the
+path error's loop is the same at every speed. In the driver's own steady-state model a steer
+delta turns the car on a curvature delta / (L + K_ug V^2), so with de/dt = V sin(chi - psi)
+the loop on the error is, linearised, e'' + G (x_la / V) e' + G e = 0 with
+G = K_p V^2 / (L + K_ug V^2), the lateral acceleration asked per metre of error: fixed gains
+give G at 15 m/s a third of its value at 27.5 and let a bend's error linger. K_p and K_I are
+scaled by (L + K_ug V^2) / V^2, holding G, and the lookahead grows in proportion to speed (a
+fixed preview time), holding the damping G x_la / V too; the yaw rate gain is not scheduled
+(it damps the car's own yaw at the limit). The command is
 limited to the steering range and reaches the road wheels through a first-order lag (the
 driver's neuromuscular and steering response). This is the paper's driver: path preview, no
 limit on the slip angle it steers the front tyres to. An option that is not the paper's,
@@ -105,6 +114,7 @@ class DriverGains(NamedTuple):
     downshift_radps: float
     brake_slip_saturation: bool
     brake_slip_saturation_gain: float
+    gain_reference_speed_mps: float
 
 
 @dataclass(frozen=True)
@@ -133,6 +143,8 @@ class DriverParams:
     brake_slip_saturation_gain: float = 1.0
     # the runs stored before the driver had its own sample time were sampled every step (0)
     sample_time_s: float = 0.0
+    # the runs stored before the path gains were scheduled with speed had them fixed (0)
+    gain_reference_speed_mps: float = 0.0
 
     prefix: ClassVar[str] = "driver"
 
@@ -158,6 +170,8 @@ class DriverParams:
             "upshift_rpm": (0.0, 30000.0, True, False, "rpm"),
             "downshift_rpm": (0.0, 30000.0, True, False, "rpm"),
             "sample_time_s": (0.0, 0.1, False, False, "s (0: every integration step)"),
+            "gain_reference_speed_mps": (0.0, 100.0, False, False,
+                                         "m/s (0: gains fixed at every speed)"),
         })
         window = tuple(float(t) for t in self.feedforward_window_s)
         if len(window) != 2 or not 0.0 <= window[0] < window[1] <= 5.0:
@@ -182,7 +196,42 @@ class DriverParams:
             self.speed_integral_band_mps, self.slip_saturation_gain,
             self.slip_saturation_rate_per_s,
             self.upshift_rpm * RADPS_PER_RPM, self.downshift_rpm * RADPS_PER_RPM,
-            self.brake_slip_saturation, self.brake_slip_saturation_gain)
+            self.brake_slip_saturation, self.brake_slip_saturation_gain,
+            self.gain_reference_speed_mps)
+
+
+#: Below this speed the scheduled path gains stay at their value here (the schedule's 1/V^2
+#: grows without bound as the car stops).
+SCHEDULE_MIN_SPEED_MPS = 5.0
+
+
+@jit
+def steady_steer_per_lateral_acceleration(wheelbase_m: float, gains: DriverGains,
+                                          speed_mps: float) -> float:
+    """The driver's steady-state steer per m/s^2 of lateral acceleration at ``speed_mps``,
+    (L + K_ug V^2) / V^2 (rad s^2/m; the bicycle model's steady turn, Gillespie, *Fundamentals
+    of Vehicle Dynamics*, Ch. 6)."""
+    return (wheelbase_m + gains.understeer_gradient_radpmps2 * speed_mps**2) / speed_mps**2
+
+
+@jit
+def scheduled_path_gains(gains: DriverGains, wheelbase_m: float,
+                         speed_mps: float) -> tuple[float, float, float]:
+    """The path error gain (rad/m), lookahead (m) and error integral gain (rad/(m s)) at
+    ``speed_mps``: the config's values at ``gains.gain_reference_speed_mps``, the two gains
+    scaled by the steady steer per lateral acceleration
+    (:func:`steady_steer_per_lateral_acceleration`) and the lookahead in proportion to speed
+    (below ``SCHEDULE_MIN_SPEED_MPS``, their values there); a reference speed of 0: the values
+    as they are at every speed."""
+    reference = gains.gain_reference_speed_mps
+    if reference <= 0.0:
+        return (gains.path_error_gain_radpm, gains.lookahead_distance_m,
+                gains.path_error_integral_gain_radpms)
+    speed = max(speed_mps, SCHEDULE_MIN_SPEED_MPS)
+    scale = (steady_steer_per_lateral_acceleration(wheelbase_m, gains, speed)
+             / steady_steer_per_lateral_acceleration(wheelbase_m, gains, reference))
+    return (gains.path_error_gain_radpm * scale, gains.lookahead_distance_m * speed / reference,
+            gains.path_error_integral_gain_radpms * scale)
 
 
 @jit
@@ -194,7 +243,8 @@ def path_steer_rad(path: Path, gains: DriverGains, wheelbase_m: float, speed_mps
     delta = (L + K_ug V^2) kappa_ahead - K_p (e + x_la sin(chi - psi_line)) - K_I int(e dt)
     - K_r (r - V kappa_ahead), with e the car's lateral offset from the path (> 0 to its left)
     at its projection ``s_m``, chi its course (velocity direction), psi_line the heading of the
-    line it steers and r the yaw rate, fed back against the yaw rate of that line.
+    line it steers and r the yaw rate, fed back against the yaw rate of that line; K_p, x_la
+    and K_I at this speed from :func:`scheduled_path_gains`.
     """
     near_s, far_s = gains.feedforward_window_s
     ahead = mean_curvature_1pm(path, s_m + speed_mps * near_s, s_m + speed_mps * far_s)
@@ -204,10 +254,10 @@ def path_steer_rad(path: Path, gains: DriverGains, wheelbase_m: float, speed_mps
     half = 0.5 * speed_mps * (far_s - near_s)
     line_heading = mean_heading_rad(path, s_m - half, s_m + half)
     course_error = (course_rad - line_heading + math.pi) % (2.0 * math.pi) - math.pi
-    projected = lateral_error_m + gains.lookahead_distance_m * math.sin(course_error)
+    path_gain, lookahead, integral_gain = scheduled_path_gains(gains, wheelbase_m, speed_mps)
+    projected = lateral_error_m + lookahead * math.sin(course_error)
     yaw_rate_error = yaw_rate_radps - speed_mps * ahead
-    delta = (feedforward - gains.path_error_gain_radpm * projected
-             - gains.path_error_integral_gain_radpms * error_integral_ms
+    delta = (feedforward - path_gain * projected - integral_gain * error_integral_ms
              - gains.yaw_rate_gain_s * yaw_rate_error)
     return min(max(delta, -gains.steer_limit_rad), gains.steer_limit_rad)
 

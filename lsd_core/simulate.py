@@ -101,6 +101,7 @@ from lsd_core.driver import (
     judges_wheel,
     path_steer_rad,
     pedal_feedforward,
+    scheduled_path_gains,
     select_gear,
     slip_saturation_scale,
     starting_gear,
@@ -886,7 +887,7 @@ def _start(car: VehicleConstants, tyre: MagicFormula, diff: DiffModel, driver: D
     steer = path_steer_rad(path, gains, car.wheelbase_m, speed,
                            state[PSI] + math.atan2(state[VY], state[VX]), state[R], s_m, e_m,
                            0.0)
-    k_i = gains.path_error_integral_gain_radpms
+    k_i = scheduled_path_gains(gains, car.wheelbase_m, speed)[2]
     error_integral = (steer - state[STEER]) / k_i if k_i > 0 else 0.0
     return Start(state, gear, integral, error_integral)
 

@@ -10,6 +10,7 @@ import pytest
 from helpers import inputs
 
 from lsd_core.driver import (
+    SCHEDULE_MIN_SPEED_MPS,
     DriverGains,
     front_slip_limited_steer_rad,
     path_steer_rad,
@@ -26,7 +27,7 @@ STRAIGHT = corner_path(500.0, 50.0, math.pi / 2, 60.0, RIGHT)
 K_P, X_LA, K_I, WHEELBASE = 0.15, 30.0, 0.1, 2.6
 
 
-def gains(window=(0.0, 0.4), understeer=0.0, yaw_rate_gain_s=0.0):
+def gains(window=(0.0, 0.4), understeer=0.0, yaw_rate_gain_s=0.0, reference_speed_mps=0.0):
     return DriverGains(
         path_error_gain_radpm=K_P, lookahead_distance_m=X_LA, feedforward_window_s=window,
         understeer_gradient_radpmps2=understeer, yaw_rate_gain_s=yaw_rate_gain_s,
@@ -35,7 +36,8 @@ def gains(window=(0.0, 0.4), understeer=0.0, yaw_rate_gain_s=0.0):
         front_slip_limit_factor=1.0, speed_kp_per_mps=0.0, speed_ki_per_m=0.0,
         speed_integral_band_mps=1.0, slip_saturation_gain=1.0,
         slip_saturation_rate_per_s=10.0, upshift_radps=900.0,
-        downshift_radps=400.0, brake_slip_saturation=True, brake_slip_saturation_gain=1.0)
+        downshift_radps=400.0, brake_slip_saturation=True, brake_slip_saturation_gain=1.0,
+        gain_reference_speed_mps=reference_speed_mps)
 
 
 def steer(path, s, error=0.0, course=0.0, speed=20.0, integral=0.0, yaw_rate=0.0, **kwargs):
@@ -53,6 +55,35 @@ def test_feedback_steers_back_towards_the_path():
     assert steer(STRAIGHT, 10.0, course=0.05) == pytest.approx(-K_P * X_LA * math.sin(0.05))
     assert steer(STRAIGHT, 10.0, integral=0.5) == pytest.approx(-K_I * 0.5)
     assert steer(STRAIGHT, 10.0, error=50.0) == pytest.approx(-math.radians(25.0))  # the rack
+
+
+def test_scheduled_path_gains_demand_the_same_lateral_acceleration_at_every_speed():
+    """With a reference speed the gains hold there and are scaled elsewhere by the steady
+    steer per lateral acceleration, (L + K_ug V^2) / V^2: a metre of error asks for the same
+    lateral acceleration at every speed, and the lookahead is the same preview time ahead."""
+    k_ug, reference = 0.001, 25.0
+
+    def per_lateral_acceleration(speed):
+        return (WHEELBASE + k_ug * speed**2) / speed**2
+
+    for speed in (10.0, 25.0, 40.0):
+        scale = per_lateral_acceleration(speed) / per_lateral_acceleration(reference)
+        kw = {"speed": speed, "understeer": k_ug, "reference_speed_mps": reference}
+        assert steer(STRAIGHT, 10.0, error=0.1, **kw) == pytest.approx(-0.1 * K_P * scale,
+                                                                       rel=1e-12)
+        assert steer(STRAIGHT, 10.0, integral=0.05, **kw) == pytest.approx(-K_I * 0.05 * scale,
+                                                                          rel=1e-12)
+        assert steer(STRAIGHT, 10.0, course=0.005, **kw) == pytest.approx(
+            -K_P * scale * X_LA * speed / reference * math.sin(0.005), rel=1e-12)
+        # the lateral acceleration a metre of error asks for: K_p at the reference speed
+        demand = -steer(STRAIGHT, 10.0, error=0.1, **kw) / 0.1 / per_lateral_acceleration(speed)
+        assert demand == pytest.approx(K_P / per_lateral_acceleration(reference), rel=1e-12)
+    # unscheduled (0, the runs stored before the schedule): the same gains at every speed
+    assert steer(STRAIGHT, 10.0, error=1.0, speed=10.0) == pytest.approx(-K_P)
+    # near standstill the schedule holds its value at SCHEDULE_MIN_SPEED_MPS
+    slow = {"understeer": k_ug, "reference_speed_mps": reference, "error": 0.1}
+    assert steer(STRAIGHT, 10.0, speed=1.0, **slow) == steer(
+        STRAIGHT, 10.0, speed=SCHEDULE_MIN_SPEED_MPS, **slow)
 
 
 def test_curvature_feedforward_is_the_steady_state_steer():

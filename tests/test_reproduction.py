@@ -46,8 +46,6 @@ def test_open_differential_is_slowest_on_the_limit(corners, speed, margin_s):
     assert times["open"] - min(times[d] for d in BIASING) >= margin_s
 
 
-@pytest.mark.xfail(strict=True, reason="the locked car is 3.8 ms slower at 15 m/s: its spool's "
-                   "understeer runs it 0.11 m wide (docs/reproduction.md)")
 def test_all_differentials_take_the_same_time_at_15_mps(corners):
     """Table 1: 13.240 s for every differential at 15 m/s (spread within 0.002 s)."""
     times = _times(corners, 15.0)

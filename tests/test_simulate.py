@@ -276,13 +276,17 @@ def test_the_window_mean_is_of_the_last_values_only():
 
 def test_skidpan_starts_in_steady_state(skidpans):
     """The test starts on its circle in equilibrium (vehicle and driver): the lateral
-    acceleration at the start is v^2 / R, and the car stays near the line during the hold."""
+    acceleration at the start is v^2 / R, and the car stays near the line during the hold
+    with its steer held (the driver's path integral set for its gains at the start speed, far
+    from the gains' reference speed: a bumpless start)."""
     for kind, run in skidpans.items():
         ch = run.channels
         ay0 = abs(ch["lateral_acceleration_mps2"][0])
         assert ay0 == pytest.approx(7.0**2 / 30.0, rel=0.01), kind
         hold = ch["time_s"] < 4.0
-        assert np.max(np.abs(ch["path_error_m"][hold])) < 0.1, kind
+        assert np.max(np.abs(ch["path_error_m"][hold])) < 0.01, kind
+        steer = ch["road_wheel_angle_rad"][hold]
+        assert np.max(np.abs(steer - steer[0])) < 2e-4, kind  # 0.01 deg
 
 
 def test_plate_and_vcp_lock_the_front_wheels_on_the_skidpan(skidpans):

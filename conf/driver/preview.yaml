@@ -3,13 +3,14 @@
 # (Kapania and Gerdes, VSD 53 (2015)) and yaw rate feedback, tuned to hold the 50 m bend and the
 # 30 m skid pan within 0.2 m wherever the car has the grip (tests/test_simulate.py). No limit
 # on the slip angle it steers the front tyres to, as the paper's driver.
-path_error_gain_radpm: 0.15            # K_p (Kapania and Gerdes: 0.053 rad/m with x_la 14.2 m)
-lookahead_distance_m: 30.0             # x_la: damps the lateral error through the course error
+path_error_gain_radpm: 0.15            # K_p at the reference speed (Kapania and Gerdes: 0.053 rad/m with x_la 14.2 m)
+lookahead_distance_m: 30.0             # x_la at the reference speed (a preview of 1.09 s): damps the lateral error through the course error
 feedforward_window_s: [0.0, 0.22]      # the curvature ahead, averaged over this preview (the turn-in ramp): 0.20-0.22 s hold the 27.5 m/s bend closest (0.142-0.144 m; 0.25 s: 0.165, 0.15 s: 0.151), the longest of them for the gentlest turn-in
 understeer_gradient_degpg: 0.5         # K_ug of the driver's steady-state model (the integral trims)
 yaw_rate_gain_s: 0.3                   # K_r: rad of steer per rad/s of yaw rate beyond the line's (V kappa_ahead): damps the car-driver loop on the limit (0.1 left the locked car swinging by 6.5 deg at 27.5 m/s, 0.5 steers the open car off its line); a yaw rate state feedback, as linear optimal preview drivers have (Sharp, Casanova and Symonds, VSD 33 (2000))
-path_error_integral_gain_radpms: 0.1   # trims the steady offset on long bends and the skid pan; 0.3 adds a slow swing after turn-in
+path_error_integral_gain_radpms: 0.1   # at the reference speed; trims the steady offset on long bends and the skid pan; 0.3 adds a slow swing after turn-in
 path_error_integral_time_s: 5.0        # leak: the integral forgets a bend within seconds
+gain_reference_speed_mps: 27.5         # the three path gains above hold at this speed (the paper's limit corner); elsewhere K_p and K_I scale with (L + K_ug V^2) / V^2 and x_la with V, so a metre of error asks for the same lateral acceleration and decays over the same preview time at every speed (fixed gains at 15 m/s asked a third of it and let the locked car run 0.11 m wide, 3.8 ms slower; 0: fixed)
 steer_limit_deg: 25.0                  # road wheel lock of a racing rack
 steer_time_constant_s: 0.03            # driver and steering response lag
 front_slip_limit_factor: 0.0           # off: the paper's driver has no slip-angle limit (an option: > 0)

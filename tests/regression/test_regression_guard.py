@@ -19,11 +19,11 @@ import pytest
 from pipeline.build import compose_inputs
 
 #: (diff, speed) -> (manoeuvre time s, peak lateral acceleration m/s^2) of the defaults
-CORNER = {("open", 27.5): (7.2530, 15.426), ("locked", 27.5): (7.2216, 15.782),
-          ("vcp", 27.5): (7.2216, 15.619), ("open", 15.0): (13.2345, 4.516),
-          ("open", 28.0): (7.1773, 15.614), ("locked", 28.0): (7.0927, 16.055)}
+CORNER = {("open", 27.5): (7.2522, 15.427), ("locked", 27.5): (7.2219, 15.777),
+          ("vcp", 27.5): (7.2219, 15.611), ("open", 15.0): (13.2356, 4.519),
+          ("open", 28.0): (7.1764, 15.618), ("locked", 28.0): (7.0929, 16.076)}
 #: diff -> skid pan lateral acceleration limit (m/s^2) of the defaults
-SKIDPAN = {"open": 14.741, "locked": 15.910}
+SKIDPAN = {"open": 14.710, "locked": 15.928}
 
 
 @pytest.mark.parametrize("diff", sorted(SKIDPAN))
