@@ -200,6 +200,14 @@ class DriverParams:
             self.gain_reference_speed_mps)
 
 
+class PathGains(NamedTuple):
+    """The path feedback's gains at one speed (:func:`scheduled_path_gains`)."""
+
+    error_gain_radpm: float
+    lookahead_m: float
+    integral_gain_radpms: float
+
+
 #: Below this speed the scheduled path gains stay at their value here (the schedule's 1/V^2
 #: grows without bound as the car stops).
 SCHEDULE_MIN_SPEED_MPS = 5.0
@@ -216,7 +224,7 @@ def steady_steer_per_lateral_acceleration(wheelbase_m: float, gains: DriverGains
 
 @jit
 def scheduled_path_gains(gains: DriverGains, wheelbase_m: float,
-                         speed_mps: float) -> tuple[float, float, float]:
+                         speed_mps: float) -> PathGains:
     """The path error gain (rad/m), lookahead (m) and error integral gain (rad/(m s)) at
     ``speed_mps``: the config's values at ``gains.gain_reference_speed_mps``, the two gains
     scaled by the steady steer per lateral acceleration
@@ -225,13 +233,14 @@ def scheduled_path_gains(gains: DriverGains, wheelbase_m: float,
     as they are at every speed."""
     reference = gains.gain_reference_speed_mps
     if reference <= 0.0:
-        return (gains.path_error_gain_radpm, gains.lookahead_distance_m,
-                gains.path_error_integral_gain_radpms)
+        return PathGains(gains.path_error_gain_radpm, gains.lookahead_distance_m,
+                         gains.path_error_integral_gain_radpms)
     speed = max(speed_mps, SCHEDULE_MIN_SPEED_MPS)
     scale = (steady_steer_per_lateral_acceleration(wheelbase_m, gains, speed)
              / steady_steer_per_lateral_acceleration(wheelbase_m, gains, reference))
-    return (gains.path_error_gain_radpm * scale, gains.lookahead_distance_m * speed / reference,
-            gains.path_error_integral_gain_radpms * scale)
+    return PathGains(gains.path_error_gain_radpm * scale,
+                     gains.lookahead_distance_m * speed / reference,
+                     gains.path_error_integral_gain_radpms * scale)
 
 
 @jit
@@ -254,10 +263,11 @@ def path_steer_rad(path: Path, gains: DriverGains, wheelbase_m: float, speed_mps
     half = 0.5 * speed_mps * (far_s - near_s)
     line_heading = mean_heading_rad(path, s_m - half, s_m + half)
     course_error = (course_rad - line_heading + math.pi) % (2.0 * math.pi) - math.pi
-    path_gain, lookahead, integral_gain = scheduled_path_gains(gains, wheelbase_m, speed_mps)
-    projected = lateral_error_m + lookahead * math.sin(course_error)
+    feedback = scheduled_path_gains(gains, wheelbase_m, speed_mps)
+    projected = lateral_error_m + feedback.lookahead_m * math.sin(course_error)
     yaw_rate_error = yaw_rate_radps - speed_mps * ahead
-    delta = (feedforward - path_gain * projected - integral_gain * error_integral_ms
+    delta = (feedforward - feedback.error_gain_radpm * projected
+             - feedback.integral_gain_radpms * error_integral_ms
              - gains.yaw_rate_gain_s * yaw_rate_error)
     return min(max(delta, -gains.steer_limit_rad), gains.steer_limit_rad)
 

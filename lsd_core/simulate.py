@@ -887,7 +887,7 @@ def _start(car: VehicleConstants, tyre: MagicFormula, diff: DiffModel, driver: D
     steer = path_steer_rad(path, gains, car.wheelbase_m, speed,
                            state[PSI] + math.atan2(state[VY], state[VX]), state[R], s_m, e_m,
                            0.0)
-    k_i = scheduled_path_gains(gains, car.wheelbase_m, speed)[2]
+    k_i = scheduled_path_gains(gains, car.wheelbase_m, speed).integral_gain_radpms
     error_integral = (steer - state[STEER]) / k_i if k_i > 0 else 0.0
     return Start(state, gear, integral, error_integral)
 

@@ -235,7 +235,7 @@ MUTATIONS = [
     Mutation("lookahead not scheduled", "path gains scheduled with speed", DR,
              "gains.lookahead_distance_m * speed / reference", "gains.lookahead_distance_m"),
     Mutation("start integral for the reference speed's gain", "path gains scheduled with speed", S,
-             "k_i = scheduled_path_gains(gains, car.wheelbase_m, speed)[2]",
+             "k_i = scheduled_path_gains(gains, car.wheelbase_m, speed).integral_gain_radpms",
              "k_i = gains.path_error_integral_gain_radpms"),
     Mutation("feedforward without understeer", "curvature feedforward", DR,
              "(wheelbase_m + gains.understeer_gradient_radpmps2 * speed_mps**2) * ahead",
