@@ -23,7 +23,10 @@ G = K_p V^2 / (L + K_ug V^2), the lateral acceleration asked per metre of error:
 give G at 15 m/s a third of its value at 27.5 and let a bend's error linger. K_p and K_I are
 scaled by (L + K_ug V^2) / V^2, holding G, and the lookahead grows in proportion to speed (a
 fixed preview time), holding the damping G x_la / V too; the yaw rate gain is not scheduled
-(it damps the car's own yaw at the limit). The command is
+(it damps the car's own yaw at the limit). The course chi = psi + beta takes the car's own
+sideslip; an option, ``course_sideslip_model_share`` > 0, puts that share of the path's
+steady-state sideslip in its place (:func:`steady_state_sideslip_rad`, as Kapania and
+Gerdes' feedback does), which damps the car-driver loop on the limit. The command is
 limited to the steering range and reaches the road wheels through a first-order lag (the
 driver's neuromuscular and steering response). This is the paper's driver: path preview, no
 limit on the slip angle it steers the front tyres to. An option that is not the paper's,
@@ -70,6 +73,7 @@ from typing import ClassVar, NamedTuple
 from lsd_core.compiled import jit
 from lsd_core.params import ParameterError, check_below, check_fields
 from lsd_core.path import Path, mean_curvature_1pm, mean_heading_rad
+from lsd_core.tyre import mf_forces_scalar, peak_slip_angle_scalar
 from lsd_core.units import GRAVITY_MPS2, RADPS_PER_RPM
 from lsd_core.vehicle import (
     VehicleConstants,
@@ -115,6 +119,7 @@ class DriverGains(NamedTuple):
     brake_slip_saturation: bool
     brake_slip_saturation_gain: float
     gain_reference_speed_mps: float
+    course_sideslip_model_share: float
 
 
 @dataclass(frozen=True)
@@ -145,6 +150,8 @@ class DriverParams:
     sample_time_s: float = 0.0
     # the runs stored before the path gains were scheduled with speed had them fixed (0)
     gain_reference_speed_mps: float = 0.0
+    # the runs stored before the course feedback had a sideslip model fed back the car's own
+    course_sideslip_model_share: float = 0.0
 
     prefix: ClassVar[str] = "driver"
 
@@ -172,6 +179,8 @@ class DriverParams:
             "sample_time_s": (0.0, 0.1, False, False, "s (0: every integration step)"),
             "gain_reference_speed_mps": (0.0, 100.0, False, False,
                                          "m/s (0: gains fixed at every speed)"),
+            "course_sideslip_model_share": (0.0, 1.0, False, False,
+                                            "(0: the car's own sideslip)"),
         })
         window = tuple(float(t) for t in self.feedforward_window_s)
         if len(window) != 2 or not 0.0 <= window[0] < window[1] <= 5.0:
@@ -197,7 +206,7 @@ class DriverParams:
             self.slip_saturation_rate_per_s,
             self.upshift_rpm * RADPS_PER_RPM, self.downshift_rpm * RADPS_PER_RPM,
             self.brake_slip_saturation, self.brake_slip_saturation_gain,
-            self.gain_reference_speed_mps)
+            self.gain_reference_speed_mps, self.course_sideslip_model_share)
 
 
 class PathGains(NamedTuple):
@@ -241,6 +250,73 @@ def scheduled_path_gains(gains: DriverGains, wheelbase_m: float,
     return PathGains(gains.path_error_gain_radpm * scale,
                      gains.lookahead_distance_m * speed / reference,
                      gains.path_error_integral_gain_radpms * scale)
+
+
+#: Bisection steps of :func:`axle_slip_angle_for_force_rad`: the slip angle to 2^-24 of the
+#: larger tyre's peak slip angle (below 1e-8 rad; deterministic).
+SLIP_ANGLE_BISECTION_STEPS = 24
+
+
+@jit
+def axle_lateral_force_n(tyre, fz_left_n: float, fz_right_n: float, alpha_rad: float,
+                         speed_mps: float) -> float:
+    """The pure-slip lateral force (N, magnitude) of an axle's two tyres at these loads and
+    the slip angle ``alpha_rad`` (Pacejka's Fy0, no longitudinal slip, zero camber); a tyre
+    off the ground carries none."""
+    force = 0.0
+    for fz in (fz_left_n, fz_right_n):
+        if fz > 0.0:
+            force += abs(mf_forces_scalar(tyre, fz, 0.0, alpha_rad, 0.0, speed_mps)[1])
+    return force
+
+
+@jit
+def axle_slip_angle_for_force_rad(tyre, fz_left_n: float, fz_right_n: float, fy_n: float,
+                                  speed_mps: float) -> float:
+    """The slip angle (rad, >= 0) at which an axle's two tyres at these loads carry ``|fy_n|``
+    between them (:func:`axle_lateral_force_n`, inverted by bisection on [0, the larger tyre's
+    peak slip angle]); beyond what they carry there, that peak slip angle."""
+    high = max(peak_slip_angle_scalar(tyre, max(fz_left_n, fz_right_n)), 0.0)
+    need = abs(fy_n)
+    if need == 0.0:
+        return 0.0
+    if axle_lateral_force_n(tyre, fz_left_n, fz_right_n, high, speed_mps) <= need:
+        return high
+    low = 0.0
+    for _ in range(SLIP_ANGLE_BISECTION_STEPS):
+        mid = 0.5 * (low + high)
+        if axle_lateral_force_n(tyre, fz_left_n, fz_right_n, mid, speed_mps) < need:
+            low = mid
+        else:
+            high = mid
+    return 0.5 * (low + high)
+
+
+@jit
+def steady_state_sideslip_rad(car: VehicleConstants, tyre, curvature_1pm: float,
+                              speed_mps: float, fz_rear_left_n: float,
+                              fz_rear_right_n: float) -> float:
+    """The sideslip (rad) of a steady turn of ``curvature_1pm`` at ``speed_mps``,
+    beta_ss = b kappa - sgn(kappa) alpha_r: the rear axle carries its share a / L of the
+    turn's lateral force m V^2 kappa (Gillespie, *Fundamentals of Vehicle Dynamics*, Ch. 6)
+    at the slip angle alpha_r its tyres take for it at their loads
+    (:func:`axle_slip_angle_for_force_rad`), as the steady-state sideslip of Kapania and
+    Gerdes (VSD 53 (2015)) from the tyre's own curve."""
+    rear_force = (car.mass_kg * speed_mps**2 * abs(curvature_1pm) * car.cg_to_front_m
+                  / car.wheelbase_m)
+    alpha_rear = axle_slip_angle_for_force_rad(tyre, fz_rear_left_n, fz_rear_right_n,
+                                               rear_force, speed_mps)
+    return car.cg_to_rear_m * curvature_1pm - math.copysign(alpha_rear, curvature_1pm)
+
+
+@jit
+def feedback_course_rad(gains: DriverGains, heading_rad: float, sideslip_rad: float,
+                        model_sideslip_rad: float) -> float:
+    """The course the lookahead feedback projects the error along, chi = psi + beta with the
+    sideslip beta the share ``course_sideslip_model_share`` of the steady-state model's
+    (:func:`steady_state_sideslip_rad`) and the rest the car's own."""
+    share = gains.course_sideslip_model_share
+    return heading_rad + (1.0 - share) * sideslip_rad + share * model_sideslip_rad
 
 
 @jit

@@ -97,6 +97,7 @@ from lsd_core.differential import (
 from lsd_core.driver import (
     DriverGains,
     DriverParams,
+    feedback_course_rad,
     front_slip_limited_steer_rad,
     judges_wheel,
     path_steer_rad,
@@ -105,12 +106,13 @@ from lsd_core.driver import (
     select_gear,
     slip_saturation_scale,
     starting_gear,
+    steady_state_sideslip_rad,
     throttle_update,
 )
 from lsd_core.manoeuvre import Manoeuvre, ManoeuvreModel, Measure
 from lsd_core.manoeuvres import MANOEUVRES
 from lsd_core.params import ParameterError, check_fields
-from lsd_core.path import Path, project
+from lsd_core.path import Path, mean_curvature_1pm, project
 from lsd_core.tyre import (
     MagicFormula,
     peak_friction_scalar,
@@ -156,6 +158,7 @@ from lsd_core.vehicle import (
     driveline_derivatives,
     steady_straight_state,
     tyre_forces,
+    wheel_loads_n,
 )
 
 # end reasons of the compiled loop
@@ -546,6 +549,24 @@ class DriverTask(NamedTuple):
     brakes: bool
 
 
+@jit
+def _course_rad(path: Path, gains: DriverGains, car: VehicleConstants, tyre, state: np.ndarray,
+                fz_rear_left_n: float, fz_rear_right_n: float, s_m: float) -> float:
+    """The course the driver's lookahead feedback uses (:func:`feedback_course_rad`), its
+    steady-state sideslip on the curvature the feedforward steers (the mean over its window
+    ahead of ``s_m``) with the rear tyres at these loads; with no share of the model, the
+    car's own course."""
+    sideslip = math.atan2(state[VY], state[VX])
+    if gains.course_sideslip_model_share == 0.0:
+        return state[PSI] + sideslip
+    speed = math.hypot(state[VX], state[VY])
+    near_s, far_s = gains.feedforward_window_s
+    curvature = mean_curvature_1pm(path, s_m + speed * near_s, s_m + speed * far_s)
+    model = steady_state_sideslip_rad(car, tyre, curvature, speed, fz_rear_left_n,
+                                      fz_rear_right_n)
+    return feedback_course_rad(gains, state[PSI], sideslip, model)
+
+
 @jit_inline
 def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, state, aux,
                  task: DriverTask, dt_s: float,
@@ -566,8 +587,8 @@ def _driver_step(path: Path, gains: DriverGains, car: VehicleConstants, tyre, st
                             0.0, held), 0.0)
     s, e, _, _ = task.where
     speed = math.hypot(state[VX], state[VY])
-    steer_cmd = path_steer_rad(path, gains, car.wheelbase_m, speed,
-                               state[PSI] + math.atan2(state[VY], state[VX]), state[R], s, e,
+    course = _course_rad(path, gains, car, tyre, state, aux[A_FZ + 2], aux[A_FZ + 3], s)
+    steer_cmd = path_steer_rad(path, gains, car.wheelbase_m, speed, course, state[R], s, e,
                                memory.error_integral_ms)
     limited = steer_cmd
     if gains.front_slip_limit_factor > 0.0:  # the option that is not the paper's driver
@@ -884,8 +905,10 @@ def _start(car: VehicleConstants, tyre: MagicFormula, diff: DiffModel, driver: D
     integral = throttle / driver.speed_ki_per_m if driver.speed_ki_per_m > 0 else 0.0
     path, gains = manoeuvre.path(), driver.gains()
     s_m, e_m, _, _ = project(path, state[X], state[Y], 0.0)
-    steer = path_steer_rad(path, gains, car.wheelbase_m, speed,
-                           state[PSI] + math.atan2(state[VY], state[VX]), state[R], s_m, e_m,
+    loads = np.empty(4)
+    wheel_loads_n(car, state, loads)
+    course = _course_rad(path, gains, car, tyre.coefficients, state, loads[2], loads[3], s_m)
+    steer = path_steer_rad(path, gains, car.wheelbase_m, speed, course, state[R], s_m, e_m,
                            0.0)
     k_i = scheduled_path_gains(gains, car.wheelbase_m, speed).integral_gain_radpms
     error_integral = (steer - state[STEER]) / k_i if k_i > 0 else 0.0

@@ -7,20 +7,25 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from helpers import inputs
+from helpers import car_constants, inputs
 
 from lsd_core.driver import (
     SCHEDULE_MIN_SPEED_MPS,
     DriverGains,
+    axle_lateral_force_n,
+    axle_slip_angle_for_force_rad,
+    feedback_course_rad,
     front_slip_limited_steer_rad,
     path_steer_rad,
     select_gear,
     slip_saturation_scale,
     starting_gear,
+    steady_state_sideslip_rad,
     throttle_update,
 )
 from lsd_core.params import ParameterError
 from lsd_core.path import RIGHT, corner_path, mean_heading_rad
+from lsd_core.tyre import peak_slip_angle_scalar
 from lsd_core.units import RADPS_PER_RPM
 
 STRAIGHT = corner_path(500.0, 50.0, math.pi / 2, 60.0, RIGHT)
@@ -37,7 +42,7 @@ def gains(window=(0.0, 0.4), understeer=0.0, yaw_rate_gain_s=0.0, reference_spee
         speed_integral_band_mps=1.0, slip_saturation_gain=1.0,
         slip_saturation_rate_per_s=10.0, upshift_radps=900.0,
         downshift_radps=400.0, brake_slip_saturation=True, brake_slip_saturation_gain=1.0,
-        gain_reference_speed_mps=reference_speed_mps)
+        gain_reference_speed_mps=reference_speed_mps, course_sideslip_model_share=0.0)
 
 
 def steer(path, s, error=0.0, course=0.0, speed=20.0, integral=0.0, yaw_rate=0.0, **kwargs):
@@ -142,6 +147,64 @@ def test_steer_is_kept_within_the_front_tyres_peak_slip():
         pytest.approx(math.radians(-12.0))
 
 
+@pytest.fixture(scope="module")
+def car_and_tyre():
+    """The default car's constants and tyre coefficients."""
+    built = inputs()
+    return car_constants(built), built.tyre.coefficients
+
+
+@pytest.mark.parametrize("loads_n", [(2000.0, 4000.0), (0.0, 3000.0), (3500.0, 3500.0)])
+@pytest.mark.parametrize("alpha_deg", [0.5, 2.0, 4.0])
+def test_axle_slip_angle_for_force_inverts_the_axles_force(car_and_tyre, loads_n, alpha_deg):
+    """A round trip through the axle's Fy0: the slip angle that carries an axle's force at
+    alpha is alpha (a tyre off the ground carries none: the other alone)."""
+    _, tyre = car_and_tyre
+    alpha = math.radians(alpha_deg)
+    force = axle_lateral_force_n(tyre, *loads_n, alpha, 25.0)
+    assert axle_slip_angle_for_force_rad(tyre, *loads_n, force, 25.0) == pytest.approx(
+        alpha, abs=1e-7)
+    assert axle_slip_angle_for_force_rad(tyre, *loads_n, -force, 25.0) == pytest.approx(
+        alpha, abs=1e-7)  # either direction
+
+
+def test_axle_slip_angle_for_force_beyond_the_axles_reach(car_and_tyre):
+    """No force: no slip; more than the axle carries: the larger tyre's peak slip angle."""
+    _, tyre = car_and_tyre
+    assert axle_slip_angle_for_force_rad(tyre, 2000.0, 4000.0, 0.0, 25.0) == 0.0
+    assert axle_slip_angle_for_force_rad(tyre, 2000.0, 4000.0, 1e5, 25.0) == \
+        peak_slip_angle_scalar(tyre, 4000.0)
+
+
+def test_steady_state_sideslip_is_the_bicycle_models(car_and_tyre):
+    """Kinematic at low speed (b kappa); at a small lateral acceleration the linear bicycle
+    model's b kappa - m (a / L) V^2 kappa / C_r with C_r the rear tyres' cornering stiffness
+    at their loads; odd in the curvature."""
+    car, tyre = car_and_tyre
+    fz = 0.5 * 5000.0
+    kappa = 1.0 / 100.0
+    assert steady_state_sideslip_rad(car, tyre, kappa, 0.5, fz, fz) == pytest.approx(
+        car.cg_to_rear_m * kappa, rel=1e-3)
+    speed = 8.0  # 0.64 m/s^2
+    stiffness = axle_lateral_force_n(tyre, fz, fz, 1e-5, speed) / 1e-5
+    linear = (car.cg_to_rear_m * kappa
+              - car.mass_kg * car.cg_to_front_m / car.wheelbase_m * speed**2 * kappa / stiffness)
+    beta = steady_state_sideslip_rad(car, tyre, kappa, speed, fz, fz)
+    assert beta == pytest.approx(linear, rel=0.01)
+    assert steady_state_sideslip_rad(car, tyre, -kappa, speed, fz, fz) == -beta
+    assert steady_state_sideslip_rad(car, tyre, 0.0, speed, fz, fz) == 0.0
+
+
+def test_feedback_course_shares_the_model_and_the_cars_sideslip():
+    """chi = psi + beta: the car's own sideslip with no share of the model, the model's with
+    all of it, in proportion between."""
+    heading, own, model = 0.3, -0.02, 0.01
+    for share, beta in ((0.0, own), (1.0, model), (0.25, 0.75 * own + 0.25 * model)):
+        course_gains = gains()._replace(course_sideslip_model_share=share)
+        assert feedback_course_rad(course_gains, heading, own, model) == pytest.approx(
+            heading + beta, abs=1e-15)
+
+
 def pi(error, integral, band, scale, brakes=False, brake_scale=1.0):
     """throttle_update with the test's gains: dt 0.01 s, kp 0.3, ki 0.3."""
     return throttle_update(error, integral, 0.01, 0.3, 0.3, band, scale, brakes, brake_scale,
@@ -228,6 +291,8 @@ def test_gear_choice():
     ({"front_slip_limit_factor": -1.0}, r"driver.front_slip_limit_factor=-1.0: must be between"),
     ({"downshift_rpm": 9000.0}, r"driver.downshift_rpm=9000.0: must be below upshift_rpm"),
     ({"speed_kp_per_mps": -1.0}, r"driver.speed_kp_per_mps=-1.0: must be between 0 and 100"),
+    ({"course_sideslip_model_share": 1.5},
+     r"driver.course_sideslip_model_share=1.5: must be between 0 and 1"),
 ])
 def test_driver_parameter_errors(kwargs, message):
     with pytest.raises(ParameterError, match=message):

@@ -105,7 +105,8 @@ def test_the_driver_holds_a_steady_steer_through_the_bend_at_15_mps(corners, dif
 
 
 @pytest.mark.xfail(strict=True, reason="0.8-1.4 deg: one slow swing after turn-in while the "
-                   "inner rear is in the air (docs/reproduction.md)")
+                   "inner rear is in the air; the steady-state sideslip option holds it at the "
+                   "cost of Table 1's 27.5 m/s peaks (docs/reproduction.md)")
 @pytest.mark.parametrize("diff", BIASING)
 def test_the_driver_holds_a_steady_steer_through_the_bend_at_27_5_mps(corners, diff):
     """The biasing differentials' steer varies by at most 0.5 deg through the 27.5 m/s bend."""

@@ -280,13 +280,25 @@ def test_skidpan_starts_in_steady_state(skidpans):
     with its steer held (the driver's path integral set for its gains at the start speed, far
     from the gains' reference speed: a bumpless start)."""
     for kind, run in skidpans.items():
-        ch = run.channels
-        ay0 = abs(ch["lateral_acceleration_mps2"][0])
-        assert ay0 == pytest.approx(7.0**2 / 30.0, rel=0.01), kind
-        hold = ch["time_s"] < 4.0
-        assert np.max(np.abs(ch["path_error_m"][hold])) < 0.01, kind
-        steer = ch["road_wheel_angle_rad"][hold]
-        assert np.max(np.abs(steer - steer[0])) < 2e-4, kind  # 0.01 deg
+        _assert_starts_in_steady_state(run, kind)
+
+
+def _assert_starts_in_steady_state(run, kind):
+    ch = run.channels
+    ay0 = abs(ch["lateral_acceleration_mps2"][0])
+    assert ay0 == pytest.approx(7.0**2 / 30.0, rel=0.01), kind
+    hold = ch["time_s"] < 4.0
+    assert np.max(np.abs(ch["path_error_m"][hold])) < 0.01, kind
+    steer = ch["road_wheel_angle_rad"][hold]
+    assert np.max(np.abs(steer - steer[0])) < 2e-4, kind  # 0.01 deg
+
+
+def test_skidpan_starts_in_steady_state_with_the_sideslip_model():
+    """The bumpless start sets the path integral on the course the driver feeds back, the
+    steady-state sideslip model's with the rear tyres' loads at the start."""
+    run = inputs("diff=plate", "manoeuvre=skidpan",
+                 "driver.course_sideslip_model_share=1").simulate()
+    _assert_starts_in_steady_state(run, "plate")
 
 
 def test_plate_and_vcp_lock_the_front_wheels_on_the_skidpan(skidpans):

@@ -11,6 +11,7 @@ yaw_rate_gain_s: 0.3                   # K_r: rad of steer per rad/s of yaw rate
 path_error_integral_gain_radpms: 0.1   # at the reference speed; trims the steady offset on long bends and the skid pan; 0.3 adds a slow swing after turn-in
 path_error_integral_time_s: 5.0        # leak: the integral forgets a bend within seconds
 gain_reference_speed_mps: 27.5         # the three path gains above hold at this speed (the paper's limit corner); elsewhere K_p and K_I scale with (L + K_ug V^2) / V^2 and x_la with V, so a metre of error asks for the same lateral acceleration and decays over the same preview time at every speed (fixed gains at 15 m/s asked a third of it and let the locked car run 0.11 m wide, 3.8 ms slower; 0: fixed)
+course_sideslip_model_share: 0.0       # the lookahead's course chi = psi + beta with this share of beta from the path's steady-state sideslip (Kapania and Gerdes' design: 1) and the rest the car's own (0: off); 0.35 holds the 27.5 m/s steer within 0.15 deg, but the cars then peak at the bend's steady lateral acceleration, 0.5-0.7 m/s^2 below Table 1's 27.5 m/s peaks (docs/reproduction.md)
 steer_limit_deg: 25.0                  # road wheel lock of a racing rack
 steer_time_constant_s: 0.03            # driver and steering response lag
 front_slip_limit_factor: 0.0           # off: the paper's driver has no slip-angle limit (an option: > 0)
