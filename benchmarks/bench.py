@@ -2,9 +2,9 @@
 (see docs/benchmarks.md).
 
 1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up
-   (with ``--against``, also in another checkout of the project, the two interleaved); and a
-   flying lap of Brands Hatch (VCP), median of 7 after the run that computes the car's
-   envelope;
+   (also with the driver's course sideslip model, an option; with ``--against``, also in
+   another checkout of the project, the two interleaved); and a flying lap of Brands Hatch
+   (VCP), median of 7 after the run that computes the car's envelope;
 2. whole process: ``python run.py`` for that run, cold, split into import, composition,
    simulation and storage;
 3. sweeps: the paper study (``make run``: characteristics, table1 and skidpan at once, then
@@ -116,7 +116,10 @@ def single_run() -> dict:
     inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
     first_call, wall, first, result = median_runs(inputs, 7)
     simulated = result.summary.end_time_s
+    modelled = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5",
+                              "driver.course_sideslip_model_share=0.35")
     return {"simulated_s": simulated, "median_wall_s": wall, "real_time_factor": simulated / wall,
+            "median_wall_s, the course's sideslip model at 0.35": median_runs(modelled, 7)[1],
             "first_call_s (compile or cache load)": first_call, "steps": result.steps,
             "rhs_evaluations": result.derivative_evaluations, "dt_s": inputs.solver.dt_s,
             "same_result_as_first": first.summary == result.summary.__class__(
