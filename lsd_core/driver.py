@@ -73,7 +73,7 @@ from typing import ClassVar, NamedTuple
 from lsd_core.compiled import jit
 from lsd_core.params import ParameterError, check_below, check_fields
 from lsd_core.path import Path, mean_curvature_1pm, mean_heading_rad
-from lsd_core.tyre import mf_forces_scalar, peak_slip_angle_scalar
+from lsd_core.tyre import lateral_force_pure_n, peak_slip_angle_scalar
 from lsd_core.units import GRAVITY_MPS2, RADPS_PER_RPM
 from lsd_core.vehicle import (
     VehicleConstants,
@@ -252,9 +252,10 @@ def scheduled_path_gains(gains: DriverGains, wheelbase_m: float,
                      gains.path_error_integral_gain_radpms * scale)
 
 
-#: Bisection steps of :func:`axle_slip_angle_for_force_rad`: the slip angle to 2^-24 of the
-#: larger tyre's peak slip angle (below 1e-8 rad; deterministic).
-SLIP_ANGLE_BISECTION_STEPS = 24
+#: :func:`axle_slip_angle_for_force_rad` stops once the axle's force is this close to the one
+#: asked, relative to it (a slip angle within about 1e-8 rad), or after this many steps.
+SLIP_ANGLE_FORCE_TOLERANCE = 1e-7
+SLIP_ANGLE_MAX_STEPS = 60
 
 
 @jit
@@ -263,33 +264,47 @@ def axle_lateral_force_n(tyre, fz_left_n: float, fz_right_n: float, alpha_rad: f
     """The pure-slip lateral force (N, magnitude) of an axle's two tyres at these loads and
     the slip angle ``alpha_rad`` (Pacejka's Fy0, no longitudinal slip, zero camber); a tyre
     off the ground carries none."""
-    force = 0.0
-    for fz in (fz_left_n, fz_right_n):
-        if fz > 0.0:
-            force += abs(mf_forces_scalar(tyre, fz, 0.0, alpha_rad, 0.0, speed_mps)[1])
-    return force
+    return (abs(lateral_force_pure_n(tyre, fz_left_n, alpha_rad, speed_mps))
+            + abs(lateral_force_pure_n(tyre, fz_right_n, alpha_rad, speed_mps)))
 
 
 @jit
 def axle_slip_angle_for_force_rad(tyre, fz_left_n: float, fz_right_n: float, fy_n: float,
                                   speed_mps: float) -> float:
     """The slip angle (rad, >= 0) at which an axle's two tyres at these loads carry ``|fy_n|``
-    between them (:func:`axle_lateral_force_n`, inverted by bisection on [0, the larger tyre's
-    peak slip angle]); beyond what they carry there, that peak slip angle."""
+    between them (:func:`axle_lateral_force_n` inverted on [0, the larger tyre's peak slip
+    angle] by the Illinois method, a regula falsi that halves the stale end's residual:
+    Dowell and Jarratt, BIT 11 (1971); deterministic); beyond what they carry there, that peak
+    slip angle; 0 for a force they carry at zero slip."""
     high = max(peak_slip_angle_scalar(tyre, max(fz_left_n, fz_right_n)), 0.0)
     need = abs(fy_n)
     if need == 0.0:
         return 0.0
-    if axle_lateral_force_n(tyre, fz_left_n, fz_right_n, high, speed_mps) <= need:
+    f_high = axle_lateral_force_n(tyre, fz_left_n, fz_right_n, high, speed_mps) - need
+    if f_high <= 0.0:
         return high
     low = 0.0
-    for _ in range(SLIP_ANGLE_BISECTION_STEPS):
-        mid = 0.5 * (low + high)
-        if axle_lateral_force_n(tyre, fz_left_n, fz_right_n, mid, speed_mps) < need:
-            low = mid
+    f_low = axle_lateral_force_n(tyre, fz_left_n, fz_right_n, low, speed_mps) - need
+    if f_low >= 0.0:  # carried at zero slip (the tyre's ply-steer and conicity offsets)
+        return 0.0
+    kept = 0  # which end the last step kept: -1 low, +1 high
+    mid = high
+    for _ in range(SLIP_ANGLE_MAX_STEPS):
+        mid = (low * f_high - high * f_low) / (f_high - f_low)
+        f_mid = axle_lateral_force_n(tyre, fz_left_n, fz_right_n, mid, speed_mps) - need
+        if abs(f_mid) <= SLIP_ANGLE_FORCE_TOLERANCE * need:
+            break
+        if f_mid > 0.0:
+            high, f_high = mid, f_mid
+            if kept == -1:
+                f_low *= 0.5
+            kept = -1
         else:
-            high = mid
-    return 0.5 * (low + high)
+            low, f_low = mid, f_mid
+            if kept == 1:
+                f_high *= 0.5
+            kept = 1
+    return mid
 
 
 @jit

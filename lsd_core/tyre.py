@@ -471,6 +471,22 @@ def mf_forces_scalar(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: 
     return fx, fy, mz
 
 
+@jit
+def lateral_force_pure_n(p, fz_n: float, alpha_rad: float, vx_mps: float) -> float:
+    """Pure-slip side force Fy0 (N, ISO-W) at zero camber [P06 4.E19-4.E30]: the Fy of
+    :func:`mf_forces_scalar` with no longitudinal slip (there the combined-slip weighting is 1
+    and the kappa-induced side force 0), without its longitudinal and aligning parts. Fz <= 0
+    (wheel off the ground) gives zero."""
+    if not fz_n > 0.0:
+        return 0.0
+    fz0 = p.FNOMIN * p.LFZO
+    dfz = (fz_n - fz0) / fz0
+    tan_alpha = math.tan(alpha_rad)
+    _, lmuy_s, _, lmuy_p = _friction_scaling(p, abs(vx_mps) * abs(tan_alpha))
+    return _lateral_pure(p, fz_n, dfz, _pressure(p), tan_alpha * _sgn(vx_mps), 0.0, lmuy_s,
+                         lmuy_p)[0]
+
+
 @jit_inline
 def mounted_tyre_forces(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: float,
                         vx_mps: float, mirrored: bool) -> tuple[float, float, float]:

@@ -246,6 +246,9 @@ MUTATIONS = [
     Mutation("axle slip bound at the smaller tyre's peak", "steady-state sideslip", DR,
              "high = max(peak_slip_angle_scalar(tyre, max(fz_left_n, fz_right_n)), 0.0)",
              "high = max(peak_slip_angle_scalar(tyre, min(fz_left_n, fz_right_n)), 0.0)"),
+    Mutation("pure side force blind to reversing", "steady-state sideslip", T,
+             "return _lateral_pure(p, fz_n, dfz, _pressure(p), tan_alpha * _sgn(vx_mps), 0.0,",
+             "return _lateral_pure(p, fz_n, dfz, _pressure(p), tan_alpha, 0.0,"),
     Mutation("start on the car's own course", "steady-state sideslip", S,
              "course = _course_rad(path, gains, car, tyre.coefficients, state, loads[2], "
              "loads[3], s_m)", "course = state[PSI] + math.atan2(state[VY], state[VX])"),

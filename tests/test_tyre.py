@@ -12,7 +12,9 @@ from lsd_core import ParameterError
 from lsd_core.tyre import (
     MIN_RELAXATION_LENGTH_M,
     MagicFormula,
+    lateral_force_pure_n,
     longitudinal_relaxation_length_m,
+    mf_forces_scalar,
     mounted_tyre_forces,
     peak_slip_angle_scalar,
     relaxed_slip_rate,
@@ -34,6 +36,19 @@ def book() -> MagicFormula:
 def mf(x, b, c, d, e):
     """The Magic Formula, written out for the hand checks."""
     return d * math.sin(c * math.atan(b * x - e * (b * x - math.atan(b * x))))
+
+
+@pytest.mark.parametrize("tyre", ["devbot", "book"])
+def test_pure_side_force_is_the_combined_one_without_longitudinal_slip(tyre, request):
+    """Fy0 alone equals the combined-slip Fy at kappa = 0 (weighting 1, no kappa-induced side
+    force), both slip directions, either direction of travel; a wheel in the air carries none."""
+    p = request.getfixturevalue(tyre).coefficients
+    for fz in (1000.0, 3000.0, 5000.0):
+        for alpha in (-0.15, -0.02, 0.0, 0.03, 0.12):
+            for vx in (25.0, -3.0):
+                assert lateral_force_pure_n(p, fz, alpha, vx) == pytest.approx(
+                    mf_forces_scalar(p, fz, 0.0, alpha, 0.0, vx)[1], rel=1e-12, abs=1e-9)
+    assert lateral_force_pure_n(p, 0.0, 0.05, 25.0) == 0.0
 
 
 def test_devbot_pure_longitudinal_by_hand(devbot):
