@@ -276,10 +276,10 @@ def axle_slip_angle_for_force_rad(tyre, fz_left_n: float, fz_right_n: float, fy_
     angle] by the Illinois method, a regula falsi that halves the stale end's residual:
     Dowell and Jarratt, BIT 11 (1971); deterministic); beyond what they carry there, that peak
     slip angle; 0 for a force they carry at zero slip."""
-    high = max(peak_slip_angle_scalar(tyre, max(fz_left_n, fz_right_n)), 0.0)
     need = abs(fy_n)
-    if need == 0.0:
+    if need == 0.0:  # a straight: no evaluation of the tyre
         return 0.0
+    high = max(peak_slip_angle_scalar(tyre, max(fz_left_n, fz_right_n)), 0.0)
     f_high = axle_lateral_force_n(tyre, fz_left_n, fz_right_n, high, speed_mps) - need
     if f_high <= 0.0:
         return high

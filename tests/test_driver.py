@@ -149,7 +149,7 @@ def test_steer_is_kept_within_the_front_tyres_peak_slip():
 
 @pytest.fixture(scope="module")
 def car_and_tyre():
-    """The default car's constants and tyre coefficients."""
+    """The default car's constants and the tests' tyre's coefficients (helpers.GRIP)."""
     built = inputs()
     return car_constants(built), built.tyre.coefficients
 
