@@ -73,7 +73,12 @@ from typing import ClassVar, NamedTuple
 from lsd_core.compiled import jit
 from lsd_core.params import ParameterError, check_below, check_fields
 from lsd_core.path import Path, mean_curvature_1pm, mean_heading_rad
-from lsd_core.tyre import lateral_force_pure_n, peak_slip_angle_scalar
+from lsd_core.tyre import (
+    SideForceCurve,
+    side_force_curve,
+    side_force_on_curve_n,
+    side_force_peak_tan,
+)
 from lsd_core.units import GRAVITY_MPS2, RADPS_PER_RPM
 from lsd_core.vehicle import (
     VehicleConstants,
@@ -259,52 +264,64 @@ SLIP_ANGLE_MAX_STEPS = 60
 
 
 @jit
-def axle_lateral_force_n(tyre, fz_left_n: float, fz_right_n: float, alpha_rad: float,
-                         speed_mps: float) -> float:
-    """The pure-slip lateral force (N, magnitude) of an axle's two tyres at these loads and
-    the slip angle ``alpha_rad`` (Pacejka's Fy0, no longitudinal slip, zero camber); a tyre
-    off the ground carries none."""
-    return (abs(lateral_force_pure_n(tyre, fz_left_n, alpha_rad, speed_mps))
-            + abs(lateral_force_pure_n(tyre, fz_right_n, alpha_rad, speed_mps)))
+def _axle_force_and_slope(left: SideForceCurve, right: SideForceCurve,
+                          tan_alpha: float) -> tuple[float, float]:
+    """An axle's Fy0 (N) at tan(alpha) and its slope per unit tan(alpha): the left tyre as its
+    file describes it, the right one its mirror image, Fy(t) = -Fy_file(-t)
+    (:func:`lsd_core.tyre.mounted_tyre_forces`)."""
+    f_left, k_left = side_force_on_curve_n(left, tan_alpha)
+    f_right, k_right = side_force_on_curve_n(right, -tan_alpha)
+    return f_left - f_right, k_left + k_right
 
 
 @jit
-def axle_slip_angle_for_force_rad(tyre, fz_left_n: float, fz_right_n: float, fy_n: float,
-                                  speed_mps: float) -> float:
-    """The slip angle (rad, >= 0) at which an axle's two tyres at these loads carry ``|fy_n|``
-    between them (:func:`axle_lateral_force_n` inverted on [0, the larger tyre's peak slip
-    angle] by the Illinois method, a regula falsi that halves the stale end's residual:
-    Dowell and Jarratt, BIT 11 (1971); deterministic); beyond what they carry there, that peak
-    slip angle; 0 for a force they carry at zero slip."""
-    need = abs(fy_n)
-    if need == 0.0:  # a straight: no evaluation of the tyre
+def axle_side_force_n(left: SideForceCurve, right: SideForceCurve, alpha_rad: float) -> float:
+    """The pure-slip side force (N, ISO-W) of an axle's two tyres at the slip angle
+    ``alpha_rad`` (Pacejka's Fy0 on each tyre's :class:`lsd_core.tyre.SideForceCurve`; the right
+    tyre mounted as the mirror image of the left)."""
+    return _axle_force_and_slope(left, right, math.tan(alpha_rad))[0]
+
+
+@jit
+def axle_slip_angle_for_force_rad(left: SideForceCurve, right: SideForceCurve,
+                                  fy_n: float) -> float:
+    """The slip angle (rad) at which an axle's two tyres carry ``fy_n`` between them
+    (:func:`axle_side_force_n` inverted by Newton's method on tan(alpha) from zero slip, kept
+    inside the bracket the steps find and bisecting where a step leaves it: Press et al.,
+    *Numerical Recipes*, 3rd ed., 2007, Sec. 9.4, rtsafe; deterministic); beyond what they carry,
+    the slip angle of the larger of the two tyres' peaks; 0 for no force or one they carry at
+    zero slip (the tyres' fitted offsets)."""
+    if fy_n == 0.0:
         return 0.0
-    high = max(peak_slip_angle_scalar(tyre, max(fz_left_n, fz_right_n)), 0.0)
-    f_high = axle_lateral_force_n(tyre, fz_left_n, fz_right_n, high, speed_mps) - need
-    if f_high <= 0.0:
-        return high
-    low = 0.0
-    f_low = axle_lateral_force_n(tyre, fz_left_n, fz_right_n, low, speed_mps) - need
-    if f_low >= 0.0:  # carried at zero slip (the tyre's ply-steer and conicity offsets)
+    sign = 1.0 if fy_n > 0.0 else -1.0
+    force, slope = _axle_force_and_slope(left, right, 0.0)
+    residual = sign * (force - fy_n)  # rises along tan(alpha) = toward * tau from here
+    if residual >= 0.0 or slope == 0.0:  # carried at zero slip, or both tyres in the air
         return 0.0
-    kept = 0  # which end the last step kept: -1 low, +1 high
-    mid = high
+    toward = math.copysign(1.0, sign * slope)
+    rise = abs(slope)
+    tau, low, high = 0.0, 0.0, math.inf
     for _ in range(SLIP_ANGLE_MAX_STEPS):
-        mid = (low * f_high - high * f_low) / (f_high - f_low)
-        f_mid = axle_lateral_force_n(tyre, fz_left_n, fz_right_n, mid, speed_mps) - need
-        if abs(f_mid) <= SLIP_ANGLE_FORCE_TOLERANCE * need:
+        step = tau - residual / rise if rise > 0.0 else math.inf
+        if not low < step < high:
+            if high == math.inf:  # no slip yet above the root: is the force within reach?
+                high = max(toward * side_force_peak_tan(left, toward) if left.d_n > 0.0 else 0.0,
+                           -toward * side_force_peak_tan(right, -toward)
+                           if right.d_n > 0.0 else 0.0)
+                if sign * (_axle_force_and_slope(left, right, toward * high)[0] - fy_n) <= 0.0:
+                    return math.atan(toward * high)
+            step = 0.5 * (low + high)
+        tau = step
+        force, slope = _axle_force_and_slope(left, right, toward * tau)
+        residual = sign * (force - fy_n)
+        rise = sign * toward * slope
+        if abs(residual) <= SLIP_ANGLE_FORCE_TOLERANCE * abs(fy_n):
             break
-        if f_mid > 0.0:
-            high, f_high = mid, f_mid
-            if kept == -1:
-                f_low *= 0.5
-            kept = -1
+        if residual < 0.0:
+            low = tau
         else:
-            low, f_low = mid, f_mid
-            if kept == 1:
-                f_high *= 0.5
-            kept = 1
-    return mid
+            high = tau
+    return math.atan(toward * tau)
 
 
 @jit
@@ -312,16 +329,19 @@ def steady_state_sideslip_rad(car: VehicleConstants, tyre, curvature_1pm: float,
                               speed_mps: float, fz_rear_left_n: float,
                               fz_rear_right_n: float) -> float:
     """The sideslip (rad) of a steady turn of ``curvature_1pm`` at ``speed_mps``,
-    beta_ss = b kappa - sgn(kappa) alpha_r: the rear axle carries its share a / L of the
-    turn's lateral force m V^2 kappa (Gillespie, *Fundamentals of Vehicle Dynamics*, Ch. 6)
-    at the slip angle alpha_r its tyres take for it at their loads
+    beta_ss = b kappa + alpha_r (ISO-W: tan(alpha) = Vcy / Vcx): the rear axle carries its share
+    a / L of the turn's lateral force m V^2 kappa (Gillespie, *Fundamentals of Vehicle
+    Dynamics*, Ch. 6) at the slip angle alpha_r its tyres take for it at their loads
     (:func:`axle_slip_angle_for_force_rad`), as the steady-state sideslip of Kapania and
     Gerdes (VSD 53 (2015)) from the tyre's own curve."""
-    rear_force = (car.mass_kg * speed_mps**2 * abs(curvature_1pm) * car.cg_to_front_m
+    if curvature_1pm == 0.0:  # a straight: no evaluation of the tyre
+        return 0.0
+    rear_force = (car.mass_kg * speed_mps**2 * curvature_1pm * car.cg_to_front_m
                   / car.wheelbase_m)
-    alpha_rear = axle_slip_angle_for_force_rad(tyre, fz_rear_left_n, fz_rear_right_n,
-                                               rear_force, speed_mps)
-    return car.cg_to_rear_m * curvature_1pm - math.copysign(alpha_rear, curvature_1pm)
+    alpha_rear = axle_slip_angle_for_force_rad(side_force_curve(tyre, fz_rear_left_n),
+                                               side_force_curve(tyre, fz_rear_right_n),
+                                               rear_force)
+    return car.cg_to_rear_m * curvature_1pm + alpha_rear
 
 
 @jit

@@ -330,6 +330,14 @@ def _longitudinal_pure(p, fz, dfz, dpi, kappa, gamma_x, lmux_s, lmux_p):
 
 
 @jit_inline
+def _lateral_curvature(p, dfz, gamma_y, sgn_alpha_y):
+    """Ey on the side ``sgn_alpha_y`` of the curve, at most 1 [P06 4.E24; P12 4.E24 with PEY5]."""
+    camber_e = 1.0 + p.PEY5 * gamma_y**2 if p.MF61 else 1.0
+    return min((p.PEY1 + p.PEY2 * dfz) * (camber_e - (p.PEY3 + p.PEY4 * gamma_y) * sgn_alpha_y)
+               * p.LEY, 1.0)
+
+
+@jit_inline
 def _lateral_pure(p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
     """Pure-slip Fy0 and its parts [P06 4.E19-4.E30 (MF 5.2), P12 4.E19-4.E30 (MF 6.1)].
 
@@ -349,16 +357,13 @@ def _lateral_pure(p, fz, dfz, dpi, alpha_s, gamma_y, lmuy_s, lmuy_p):
         svy = fz * (p.PVY1 + p.PVY2 * dfz) * p.LVY * lmuy_p + svy_g
         ky_g0 = fz * (p.PKY6 + p.PKY7 * dfz) * (1.0 + p.PPY5 * dpi) * p.LKYC
         shy = (p.PHY1 + p.PHY2 * dfz) * p.LHY + _sdiv(ky_g0 * gamma_y - svy_g, ky)
-        camber_e = 1.0 + p.PEY5 * gamma_y**2
     else:
         ky = (p.PKY1 * fz0 * _sin_2atan(fz / (p.PKY2 * fz0))
               * (1.0 - p.PKY3 * abs(gamma_y)) * p.LKY)
         svy = fz * (p.PVY1 + p.PVY2 * dfz + (p.PVY3 + p.PVY4 * dfz) * gamma_y) * p.LVY * lmuy_p
         shy = (p.PHY1 + p.PHY2 * dfz) * p.LHY + p.PHY3 * gamma_y
-        camber_e = 1.0
     alpha_y = alpha_s + shy
-    ey = min((p.PEY1 + p.PEY2 * dfz) * (camber_e - (p.PEY3 + p.PEY4 * gamma_y) * _sgn(alpha_y))
-             * p.LEY, 1.0)
+    ey = _lateral_curvature(p, dfz, gamma_y, _sgn(alpha_y))
     by = _sdiv(ky, cy * dy)
     return magic_formula(alpha_y, by, cy, dy, ey) + svy, by, cy, dy, muy, shy, svy, ky
 
@@ -471,20 +476,60 @@ def mf_forces_scalar(p, fz_n: float, kappa: float, alpha_rad: float, gamma_rad: 
     return fx, fy, mz
 
 
+class SideForceCurve(NamedTuple):
+    """A tyre's pure-slip side force at one load and zero camber as a function of t = tan(alpha)
+    [P06 4.E19-4.E30]: Fy0 = D sin(C atan(B x - E (B x - atan(B x)))) + SVy, x = t + SHy, with
+    E ``e_positive`` for x >= 0 and ``e_negative`` below (PEY3)."""
+
+    b: float
+    c: float
+    d_n: float
+    e_positive: float
+    e_negative: float
+    shift: float  # SHy
+    offset_n: float  # SVy
+
+
 @jit
-def lateral_force_pure_n(p, fz_n: float, alpha_rad: float, vx_mps: float) -> float:
-    """Pure-slip side force Fy0 (N, ISO-W) at zero camber [P06 4.E19-4.E30]: the Fy of
-    :func:`mf_forces_scalar` with no longitudinal slip (there the combined-slip weighting is 1
-    and the kappa-induced side force 0), without its longitudinal and aligning parts. Fz <= 0
-    (wheel off the ground) gives zero."""
+def side_force_curve(p, fz_n: float) -> SideForceCurve:
+    """The :class:`SideForceCurve` of the tyre at ``fz_n``, its friction scaling at zero slip
+    speed: on it Fy0 is the Fy of :func:`mf_forces_scalar` at zero longitudinal slip and camber
+    moving forward (exactly, where the friction does not fall with slip speed: MF 5.2, or
+    LMUV = 0). Fz <= 0 (wheel off the ground): a curve of zero force."""
     if not fz_n > 0.0:
-        return 0.0
+        return SideForceCurve(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     fz0 = p.FNOMIN * p.LFZO
     dfz = (fz_n - fz0) / fz0
-    tan_alpha = math.tan(alpha_rad)
-    _, lmuy_s, _, lmuy_p = _friction_scaling(p, abs(vx_mps) * abs(tan_alpha))
-    return _lateral_pure(p, fz_n, dfz, _pressure(p), tan_alpha * _sgn(vx_mps), 0.0, lmuy_s,
-                         lmuy_p)[0]
+    _, lmuy_s, _, lmuy_p = _friction_scaling(p, 0.0)
+    _, by, cy, dy, _, shy, svy, _ = _lateral_pure(p, fz_n, dfz, _pressure(p), 0.0, 0.0, lmuy_s,
+                                                  lmuy_p)
+    return SideForceCurve(by, cy, dy, _lateral_curvature(p, dfz, 0.0, 1.0),
+                          _lateral_curvature(p, dfz, 0.0, -1.0), shy, svy)
+
+
+@jit
+def side_force_on_curve_n(curve: SideForceCurve, tan_alpha: float) -> tuple[float, float]:
+    """Fy0 (N, ISO-W) on ``curve`` at tan(alpha) = ``tan_alpha`` and its slope dFy0 / dtan(alpha)
+    (N): dFy0/dx = D C cos(C atan(phi)) B (1 - E + E / (1 + (B x)^2)) / (1 + phi^2), the Magic
+    Formula's derivative [P06 4.49]."""
+    x = tan_alpha + curve.shift
+    e = curve.e_positive if x >= 0.0 else curve.e_negative
+    bx = curve.b * x
+    phi = bx - e * (bx - math.atan(bx))
+    angle = curve.c * math.atan(phi)
+    slope = (curve.d_n * curve.c * math.cos(angle) * curve.b * (1.0 - e + e / (1.0 + bx * bx))
+             / (1.0 + phi * phi))
+    return curve.d_n * math.sin(angle) + curve.offset_n, slope
+
+
+@jit
+def side_force_peak_tan(curve: SideForceCurve, side: float) -> float:
+    """tan(alpha) at the peak of ``curve``'s side force on the side ``side`` (+1 or -1) of its
+    argument x (:func:`_peak_argument` with that side's E); C <= 1 has no peak: tan(pi / 2)."""
+    if not curve.c > 1.0:
+        return side * math.tan(0.5 * math.pi)
+    e = curve.e_positive if side > 0.0 else curve.e_negative
+    return side * _peak_argument(curve.c, e) / abs(curve.b) - curve.shift
 
 
 @jit_inline
@@ -553,18 +598,13 @@ def peak_slip_ratio_scalar(p, fz_n: float) -> float:
 
 @jit
 def peak_slip_angle_scalar(p, fz_n: float) -> float:
-    """Slip angle (rad, > 0) of the pure-slip Fy0 peak for alpha > 0, zero camber
-    (:func:`_peak_argument` with Ey of that side; the mirrored side differs by PEY3 only).
-    Cy <= 1 has no peak: then pi / 2."""
-    fz0 = p.FNOMIN * p.LFZO
-    dfz = (fz_n - fz0) / fz0
-    _, lmuy_s, _, lmuy_p = _friction_scaling(p, 0.0)
-    _, by, cy, _, _, shy, _, _ = _lateral_pure(p, fz_n, dfz, _pressure(p), 0.1, 0.0, lmuy_s,
-                                               lmuy_p)
-    if not cy > 1.0:
+    """Slip angle (rad, > 0) of the pure-slip Fy0 peak for alpha > 0, zero camber, as
+    tan(alpha) (:func:`side_force_peak_tan` on the positive side; the mirrored side differs by
+    PEY3 only). Cy <= 1 has no peak: then pi / 2."""
+    curve = side_force_curve(p, fz_n)
+    if not curve.c > 1.0:
         return 0.5 * math.pi
-    ey = min((p.PEY1 + p.PEY2 * dfz) * (1.0 - p.PEY3) * p.LEY, 1.0)  # sgn(alpha_y) = 1
-    return _peak_argument(cy, ey) / abs(by) - shy
+    return side_force_peak_tan(curve, 1.0)
 
 
 @jit

@@ -20,16 +20,18 @@ TIR_DIR = ROOT / "conf" / "tyre" / "tir"
 DEVBOT = TIR_DIR / "TUMFTM_OCD_DevBot_MF52.tir"
 BOOK = TIR_DIR / "Pacejka2006_205_60R15_MF61.tir"
 
-#: A fixed tyre for the vehicle tests, independent of the calibrated default: the default
+#: A fixed car for the vehicle tests, independent of the calibrated default: the default
 #: slick with its friction scaling fixed (peak mu_y 1.74 at FNOMIN), enough for the default
-#: car to hold the 50 m bend at 27.5 m/s, so the on-limit behaviour is exercised.
-GRIP = ("tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45")
+#: car to hold the 50 m bend at 27.5 m/s, so the on-limit behaviour is exercised, and the
+#: front share of the roll stiffness fixed at 0.40 (the inner rear lifts from about 12 m/s^2).
+TEST_CAR = ("tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45",
+            "vehicle.roll_stiffness_front_fraction=0.40")
 
 
 @cache
 def inputs(*overrides: str) -> RunInputs:
-    """The composed default inputs with the test tyre and ``overrides``."""
-    return compose_inputs(*GRIP, *overrides)
+    """The composed default inputs with the test car (:data:`TEST_CAR`) and ``overrides``."""
+    return compose_inputs(*TEST_CAR, *overrides)
 
 
 def car_constants(run_inputs: RunInputs) -> VehicleConstants:

@@ -12,7 +12,7 @@ from helpers import car_constants, inputs
 from lsd_core.driver import (
     SCHEDULE_MIN_SPEED_MPS,
     DriverGains,
-    axle_lateral_force_n,
+    axle_side_force_n,
     axle_slip_angle_for_force_rad,
     feedback_course_rad,
     front_slip_limited_steer_rad,
@@ -25,7 +25,7 @@ from lsd_core.driver import (
 )
 from lsd_core.params import ParameterError
 from lsd_core.path import RIGHT, corner_path, mean_heading_rad
-from lsd_core.tyre import peak_slip_angle_scalar
+from lsd_core.tyre import mounted_tyre_forces, side_force_curve, side_force_peak_tan
 from lsd_core.units import RADPS_PER_RPM
 
 STRAIGHT = corner_path(500.0, 50.0, math.pi / 2, 60.0, RIGHT)
@@ -149,31 +149,52 @@ def test_steer_is_kept_within_the_front_tyres_peak_slip():
 
 @pytest.fixture(scope="module")
 def car_and_tyre():
-    """The default car's constants and the tests' tyre's coefficients (helpers.GRIP)."""
+    """The default car's constants and the tests' tyre's coefficients (helpers.TEST_CAR)."""
     built = inputs()
     return car_constants(built), built.tyre.coefficients
+
+
+def curves(tyre, loads_n):
+    """The side force curves of an axle's left and right tyres at these loads."""
+    return side_force_curve(tyre, loads_n[0]), side_force_curve(tyre, loads_n[1])
+
+
+@pytest.mark.parametrize("loads_n", [(2000.0, 4000.0), (0.0, 3000.0), (3500.0, 3500.0)])
+def test_axle_side_force_is_the_mounted_tyres(car_and_tyre, loads_n):
+    """The axle's Fy0 is its two tyres' Fy as the car mounts them (the right one mirrored) at
+    zero longitudinal slip."""
+    _, tyre = car_and_tyre
+    for alpha in (-0.1, -0.01, 0.0, 0.02, 0.08):
+        mounted = sum(mounted_tyre_forces(tyre, fz, 0.0, alpha, 0.0, 25.0, right)[1]
+                      for fz, right in zip(loads_n, (False, True), strict=True))
+        assert axle_side_force_n(*curves(tyre, loads_n), alpha) == pytest.approx(
+            mounted, rel=1e-12, abs=1e-9)
 
 
 @pytest.mark.parametrize("loads_n", [(2000.0, 4000.0), (0.0, 3000.0), (3500.0, 3500.0)])
 @pytest.mark.parametrize("alpha_deg", [0.5, 2.0, 4.0])
 def test_axle_slip_angle_for_force_inverts_the_axles_force(car_and_tyre, loads_n, alpha_deg):
     """A round trip through the axle's Fy0: the slip angle that carries an axle's force at
-    alpha is alpha (a tyre off the ground carries none: the other alone)."""
+    alpha is alpha, either way round (a tyre off the ground carries none: the other alone)."""
     _, tyre = car_and_tyre
-    alpha = math.radians(alpha_deg)
-    force = axle_lateral_force_n(tyre, *loads_n, alpha, 25.0)
-    assert axle_slip_angle_for_force_rad(tyre, *loads_n, force, 25.0) == pytest.approx(
-        alpha, abs=1e-7)
-    assert axle_slip_angle_for_force_rad(tyre, *loads_n, -force, 25.0) == pytest.approx(
-        alpha, abs=1e-7)  # either direction
+    for alpha in (math.radians(alpha_deg), -math.radians(alpha_deg)):
+        force = axle_side_force_n(*curves(tyre, loads_n), alpha)
+        assert axle_slip_angle_for_force_rad(*curves(tyre, loads_n), force) == pytest.approx(
+            alpha, abs=1e-7)
 
 
 def test_axle_slip_angle_for_force_beyond_the_axles_reach(car_and_tyre):
-    """No force: no slip; more than the axle carries: the larger tyre's peak slip angle."""
+    """No force: no slip; more than the axle carries: the slip angle of the larger of its
+    tyres' peaks, on the side that pushes the force's way; both tyres in the air: none."""
     _, tyre = car_and_tyre
-    assert axle_slip_angle_for_force_rad(tyre, 2000.0, 4000.0, 0.0, 25.0) == 0.0
-    assert axle_slip_angle_for_force_rad(tyre, 2000.0, 4000.0, 1e5, 25.0) == \
-        peak_slip_angle_scalar(tyre, 4000.0)
+    left, right = curves(tyre, (2000.0, 4000.0))
+    assert axle_slip_angle_for_force_rad(left, right, 0.0) == 0.0
+    for force in (1e5, -1e5):
+        toward = -math.copysign(1.0, force)  # ISO-W: a positive slip angle pushes rightward
+        peak = max(toward * side_force_peak_tan(left, toward),
+                   -toward * side_force_peak_tan(right, -toward))
+        assert axle_slip_angle_for_force_rad(left, right, force) == math.atan(toward * peak)
+    assert axle_slip_angle_for_force_rad(*curves(tyre, (0.0, 0.0)), 1e3) == 0.0
 
 
 def test_steady_state_sideslip_is_the_bicycle_models(car_and_tyre):
@@ -186,7 +207,7 @@ def test_steady_state_sideslip_is_the_bicycle_models(car_and_tyre):
     assert steady_state_sideslip_rad(car, tyre, kappa, 0.5, fz, fz) == pytest.approx(
         car.cg_to_rear_m * kappa, rel=1e-3)
     speed = 8.0  # 0.64 m/s^2
-    stiffness = axle_lateral_force_n(tyre, fz, fz, 1e-5, speed) / 1e-5
+    stiffness = -axle_side_force_n(*curves(tyre, (fz, fz)), 1e-5) / 1e-5
     linear = (car.cg_to_rear_m * kappa
               - car.mass_kg * car.cg_to_front_m / car.wheelbase_m * speed**2 * kappa / stiffness)
     beta = steady_state_sideslip_rad(car, tyre, kappa, speed, fz, fz)

@@ -12,12 +12,14 @@ from lsd_core import ParameterError
 from lsd_core.tyre import (
     MIN_RELAXATION_LENGTH_M,
     MagicFormula,
-    lateral_force_pure_n,
     longitudinal_relaxation_length_m,
     mf_forces_scalar,
     mounted_tyre_forces,
     peak_slip_angle_scalar,
     relaxed_slip_rate,
+    side_force_curve,
+    side_force_on_curve_n,
+    side_force_peak_tan,
     slip_quantities,
 )
 from pipeline.build import compose_inputs
@@ -39,16 +41,38 @@ def mf(x, b, c, d, e):
 
 
 @pytest.mark.parametrize("tyre", ["devbot", "book"])
-def test_pure_side_force_is_the_combined_one_without_longitudinal_slip(tyre, request):
-    """Fy0 alone equals the combined-slip Fy at kappa = 0 (weighting 1, no kappa-induced side
-    force), both slip directions, either direction of travel; a wheel in the air carries none."""
+def test_side_force_curve_is_the_combined_fy_without_longitudinal_slip(tyre, request):
+    """Fy0 on the load's curve equals the combined-slip Fy at kappa = 0 (weighting 1, no
+    kappa-induced side force), both slip directions; its slope is the central difference's;
+    a wheel in the air carries none."""
     p = request.getfixturevalue(tyre).coefficients
     for fz in (1000.0, 3000.0, 5000.0):
+        curve = side_force_curve(p, fz)
         for alpha in (-0.15, -0.02, 0.0, 0.03, 0.12):
-            for vx in (25.0, -3.0):
-                assert lateral_force_pure_n(p, fz, alpha, vx) == pytest.approx(
-                    mf_forces_scalar(p, fz, 0.0, alpha, 0.0, vx)[1], rel=1e-12, abs=1e-9)
-    assert lateral_force_pure_n(p, 0.0, 0.05, 25.0) == 0.0
+            t = math.tan(alpha)
+            force, slope = side_force_on_curve_n(curve, t)
+            assert force == pytest.approx(mf_forces_scalar(p, fz, 0.0, alpha, 0.0, 25.0)[1],
+                                          rel=1e-12, abs=1e-9)
+            h = 1e-6
+            central = (side_force_on_curve_n(curve, t + h)[0]
+                       - side_force_on_curve_n(curve, t - h)[0]) / (2.0 * h)
+            assert slope == pytest.approx(central, rel=1e-6)
+    assert side_force_on_curve_n(side_force_curve(p, 0.0), 0.05) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("tyre", ["devbot", "book"])
+def test_side_force_peak_on_each_side(tyre, request):
+    """The curve's |Fy0| peaks at side_force_peak_tan on either side: no larger a little
+    either side of it."""
+    p = request.getfixturevalue(tyre).coefficients
+    for fz in (1000.0, 5000.0):
+        curve = side_force_curve(p, fz)
+        for side in (1.0, -1.0):
+            t = side_force_peak_tan(curve, side)
+            assert side * (t + curve.shift) > 0.0
+            peak = abs(side_force_on_curve_n(curve, t)[0] - curve.offset_n)
+            for near in (0.98 * t, 1.02 * t):
+                assert abs(side_force_on_curve_n(curve, near)[0] - curve.offset_n) < peak
 
 
 def test_devbot_pure_longitudinal_by_hand(devbot):
