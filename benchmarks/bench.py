@@ -116,10 +116,11 @@ def single_run() -> dict:
     inputs = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5")
     first_call, wall, first, result = median_runs(inputs, 7)
     simulated = result.summary.end_time_s
-    modelled = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5",
-                              "driver.course_sideslip_model_share=0.35")
+    own_course = compose_inputs("diff=vcp", "manoeuvre.speed_mps=27.5",
+                                "driver.course_sideslip_model_share=0")
     return {"simulated_s": simulated, "median_wall_s": wall, "real_time_factor": simulated / wall,
-            "median_wall_s, the course's sideslip model at 0.35": median_runs(modelled, 7)[1],
+            "median_wall_s, the driver's course on the car's own sideslip":
+                median_runs(own_course, 7)[1],
             "first_call_s (compile or cache load)": first_call, "steps": result.steps,
             "rhs_evaluations": result.derivative_evaluations, "dt_s": inputs.solver.dt_s,
             "same_result_as_first": first.summary == result.summary.__class__(

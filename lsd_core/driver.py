@@ -23,10 +23,11 @@ G = K_p V^2 / (L + K_ug V^2), the lateral acceleration asked per metre of error:
 give G at 15 m/s a third of its value at 27.5 and let a bend's error linger. K_p and K_I are
 scaled by (L + K_ug V^2) / V^2, holding G, and the lookahead grows in proportion to speed (a
 fixed preview time), holding the damping G x_la / V too; the yaw rate gain is not scheduled
-(it damps the car's own yaw at the limit). The course chi = psi + beta takes the car's own
-sideslip; an option, ``course_sideslip_model_share`` > 0, puts that share of the path's
-steady-state sideslip in its place (:func:`steady_state_sideslip_rad`, as Kapania and
-Gerdes' feedback does), which damps the car-driver loop on the limit. The command is
+(it damps the car's own yaw at the limit). The course chi = psi + beta takes the share
+``course_sideslip_model_share`` of its sideslip from the path's steady-state sideslip
+(:func:`steady_state_sideslip_rad`, as Kapania and Gerdes' feedback does) and the rest from
+the car's own: the car's sideslip swings with its yaw on the limit and would feed that swing
+back into the steer, the model's follows the path (0: the car's own alone). The command is
 limited to the steering range and reaches the road wheels through a first-order lag (the
 driver's neuromuscular and steering response). This is the paper's driver: path preview, no
 limit on the slip angle it steers the front tyres to. An option that is not the paper's,

@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from helpers import ROOT, run, summary
+from helpers import ROOT, TEST_CAR, run, summary
 
 from lsd_core.channels import NAMES as CHANNELS
 from lsd_core.simulate import SUMMARY_NUMBERS
@@ -23,13 +23,11 @@ from pipeline.job.identity import physics_config, run_id
 from pipeline.job.row import ROW_COLUMNS
 from pipeline.results import overrides, swept
 
-GRIP = ["tyre.scaling.LMUX=1.15", "tyre.scaling.LMUY=1.45"]
-
 
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("sweep")
-    done = run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *GRIP,
+    done = run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *TEST_CAR,
                 f"hydra.sweep.dir={tmp / 'sweep'}"], tmp)
     return tmp, done
 
@@ -52,7 +50,8 @@ def test_two_by_two_sweep_rows_columns_dtypes(sweep):
     # the row's spec, then the job's overrides: what was swept is read off the spec
     assert table.column_names[:len(ROW_COLUMNS)] == list(ROW_COLUMNS)
     assert overrides(table.column_names) == ["manoeuvre.speed_mps", "tyre.scaling.LMUX",
-                                             "tyre.scaling.LMUY"]
+                                             "tyre.scaling.LMUY",
+                                             "vehicle.roll_stiffness_front_fraction"]
     assert swept(table.to_pandas()) == ["diff", "manoeuvre.speed_mps"]
     assert len({r["run_id"] for r in rows}) == 4
     for r in rows:
@@ -126,13 +125,13 @@ def test_job_dirs_hold_results_and_provenance(sweep):
 
 def test_rerun_hits_the_cache_and_force_recomputes(sweep):
     tmp, _ = sweep
-    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *GRIP,
+    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *TEST_CAR,
          f"hydra.sweep.dir={tmp / 'again'}"], tmp)
     first, again = summary(tmp / "sweep"), summary(tmp / "again")
     assert all(r["cache_hit"] for r in again)
     assert [r["run_id"] for r in again] == [r["run_id"] for r in first]
     assert [r["manoeuvre_time_s"] for r in again] == [r["manoeuvre_time_s"] for r in first]
-    forced = run(["diff=open", "manoeuvre.speed_mps=15", *GRIP, "force=true",
+    forced = run(["diff=open", "manoeuvre.speed_mps=15", *TEST_CAR, "force=true",
                   f"hydra.run.dir={tmp / 'forced'}"], tmp)
     row = pq.read_table(tmp / "forced" / "summary.parquet").to_pylist()[0]
     assert not row["cache_hit"] and row["run_id"] == first[0]["run_id"]
@@ -141,7 +140,7 @@ def test_rerun_hits_the_cache_and_force_recomputes(sweep):
     assert len(list((tmp / "store").glob("[!.]*"))) == 4
     # the same sweep again into its own folder: its files are already the stored ones, and
     # no temporary file is left behind (renaming a link onto itself would not remove it)
-    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *GRIP,
+    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15,27.5", *TEST_CAR,
          f"hydra.sweep.dir={tmp / 'again'}"], tmp)
     assert not list(tmp.rglob("*.tmp"))
 
@@ -151,7 +150,7 @@ def test_corrupt_stored_run_is_set_aside_and_recomputed(tmp_path, damage):
     """A stored file that fails its checksum is not a cache hit: the run is moved aside and
     simulated again, and the new result is bit-identical to the original."""
     store = tmp_path / "store"
-    args = ["diff=open", "manoeuvre.speed_mps=15", *GRIP, f"store_dir={store}"]
+    args = ["diff=open", "manoeuvre.speed_mps=15", *TEST_CAR, f"store_dir={store}"]
     run([*args, f"hydra.run.dir={tmp_path / 'first'}"], tmp_path)
     rid = summary(tmp_path / "first")[0]["run_id"]
     original = storage.load_provenance(store / rid)["sha256"]
@@ -204,7 +203,7 @@ def test_internal_error_is_a_failed_row_in_a_multirun(tmp_path, monkeypatch):
 
 
 def test_failing_job_gives_failed_row_and_exit_status(tmp_path):
-    done = run(["-m", "diff=open", "manoeuvre.speed_mps=15,40", *GRIP,
+    done = run(["-m", "diff=open", "manoeuvre.speed_mps=15,40", *TEST_CAR,
                 f"hydra.sweep.dir={tmp_path / 'sweep'}"], tmp_path, check=False)
     assert done.returncode == 1
     rows = summary(tmp_path / "sweep")
@@ -214,7 +213,7 @@ def test_failing_job_gives_failed_row_and_exit_status(tmp_path):
     assert "1 job(s) failed" in done.stderr
     assert "job 1 (run_id=" in done.stderr and "path error exceeded manoeuvre." in done.stderr
     # the preload override is not a plate diff parameter of 'open': a failed row, not a crash
-    bad = run(["-m", "diff=open,plate", "diff.preload_n=-5", *GRIP,
+    bad = run(["-m", "diff=open,plate", "diff.preload_n=-5", *TEST_CAR,
                f"hydra.sweep.dir={tmp_path / 'bad'}"], tmp_path, check=False)
     rows = summary(tmp_path / "bad")
     assert bad.returncode == 1 and [r["status"] for r in rows] == ["failed", "failed"]
@@ -254,7 +253,7 @@ def test_resume_after_a_killed_sweep(tmp_path):
     """Kill a sweep after its first job, re-run it into the same directory: nothing lost."""
     sweep_dir = tmp_path / "sweep"
     args = [sys.executable, "run.py", "-m", "diff=open,locked,plate,vc",
-            "manoeuvre.speed_mps=15", *GRIP, f"hydra.sweep.dir={sweep_dir}",
+            "manoeuvre.speed_mps=15", *TEST_CAR, f"hydra.sweep.dir={sweep_dir}",
             f"store_dir={tmp_path / 'store'}"]
     proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
@@ -304,7 +303,7 @@ def test_staging_left_by_a_killed_writer_is_removed(tmp_path):
     ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10"],
 ])
 def test_parallel_launchers(tmp_path, launcher):
-    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15", *GRIP, *launcher,
+    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15", *TEST_CAR, *launcher,
          f"hydra.sweep.dir={tmp_path / 'sweep'}"], tmp_path)
     rows = summary(tmp_path / "sweep")
     assert [(r["job"], r["diff"], r["status"]) for r in rows] == [(0, "open", "ok"),
@@ -352,7 +351,7 @@ def test_experiment_presets_compose_their_sweeps():
                                     "manoeuvre.speed_mps": "15.0,27.5,28.0"}),
                         ("skidpan", {"diff": "open,locked,plate,vc,vcp"}),
                         ("liftoff", {"diff": seven, "manoeuvre.initial_lateral_acceleration_mps2":
-                                     "range(4.0,15.0,1.0)", "manoeuvre.gear_above_rule": "0,1"}),
+                                     "range(4.0,14.0,1.0)", "manoeuvre.gear_above_rule": "0,1"}),
                         ("split_mu", {"diff": seven}), ("steady_circle", {"diff": seven})):
         from hydra import compose, initialize_config_dir
         from hydra.core.global_hydra import GlobalHydra

@@ -82,13 +82,13 @@ def test_drive_is_the_engines_or_the_front_tyres_grip(car_and_tyre):
 
 def test_braking_in_a_turn_is_set_by_the_inner_front(car_and_tyre):
     """Braking in a steady left turn at 40 m/s, each tyre keeping for braking what its
-    friction ellipse leaves beside its share of its axle's side force: at half the lateral
+    friction ellipse leaves beside its share of its axle's side force: at 0.6 of the lateral
     limit the inner rear is in the air and gives nothing of its brake force, the inner
     front, the lighter front wheel, is exactly at its peak with its half of the front brake
     force, and the limit is less than straight."""
     car, tyre = car_and_tyre
     speed = 40.0
-    lateral = 0.5 * sp.lateral_limit_mps2(car, tyre, speed)
+    lateral = 0.6 * sp.lateral_limit_mps2(car, tyre, speed)
     decel = sp.brake_limit_mps2(car, tyre, speed, lateral)
     assert 0.3 * sp.brake_limit_mps2(car, tyre, speed) < decel < sp.brake_limit_mps2(
         car, tyre, speed)

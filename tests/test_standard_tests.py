@@ -121,12 +121,14 @@ def test_controlled_differential_command_and_actuator():
 def test_controlled_differential_with_a_perfect_actuator_is_the_plate(manoeuvre):
     """Set to imitate the plate (its map, no other terms, zero lag) the controlled
     differential gives the plate's run; it samples the input torque a step late, so the two
-    agree to the integration's own resolution, not to the bit: within 0.01 s and 0.01 m/s^2,
-    and 0.05 m/s^2 for a skid pan limit, which the speed shortfall backstop ends where the
-    speed stops following the request (0.03 s apart on the plateau of the limit)."""
+    agree to the integration's own resolution, not to the bit: within 0.01 s and 0.05 m/s^2;
+    the lock point within one logged sample (10 ms: 0.025 m/s^2 on the skid pan's 0.2 g ramp,
+    2 V a / R at the lock); and 0.05 m/s^2 for a skid pan limit, which the speed shortfall
+    backstop ends where the speed stops following the request (0.03 s apart on the plateau
+    of the limit)."""
     plate = inputs("diff=plate", *manoeuvre).simulate()
     active = inputs("diff=active", *manoeuvre, *IMITATES_PLATE).simulate()
-    for name, tolerance in (("manoeuvre_time_s", 0.01), ("lock_lateral_acceleration_mps2", 0.01),
+    for name, tolerance in (("manoeuvre_time_s", 0.01), ("lock_lateral_acceleration_mps2", 0.03),
                             ("lateral_acceleration_limit_mps2", 0.05),
                             ("peak_lateral_acceleration_mps2", 0.05)):
         a, b = getattr(plate.summary, name), getattr(active.summary, name)

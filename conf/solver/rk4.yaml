@@ -7,7 +7,7 @@ dt_s: null             # integration step (s); null: the manoeuvre's step from s
 step_s:                # each manoeuvre kind's step (s); the driver samples every step
   corner: 0.005        # inside the budget to 10 ms
   liftoff: 0.005       # inside it to 7.5 ms (not at 10 ms: path deviation at 6 m/s^2)
-  skidpan: 0.005       # inside it to 10 ms
+  skidpan: 0.0025      # outside it at 5 ms (the open car's limit +0.0104 m/s^2: its slip saturation's cycle, which ends its run, at 200 Hz)
   split_mu: 0.0025     # outside it at 5 ms (times +1.1 to +3.1 ms)
   steady_circle: 0.005  # inside it to 10 ms
   braking: 0.005       # inside it to 10 ms

@@ -10,4 +10,4 @@
 tir_file: tir/lsd_touring_slick_MF52.tir   # relative to this directory
 scaling:
   LMUX: 1.15   # PDX1 = 1.5 -> peak mu_x 1.73 at FNOMIN (3 kN): a dry racing slick
-  LMUY: 1.455  # [CAL]; PDY1 = 1.2 -> peak mu_y 1.74 at FNOMIN: a dry racing slick
+  LMUY: 1.484  # [CAL]; PDY1 = 1.2 -> peak mu_y 1.78 at FNOMIN: a dry racing slick

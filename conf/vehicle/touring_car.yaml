@@ -16,7 +16,7 @@ roll_inertia_kgm2: 400.0               # sprung body about its CG; roll radius o
 unsprung_mass_front_kg: 90.0           # 2 x (17 in wheel + slick + upright + brake) + shafts
 unsprung_mass_rear_kg: 70.0            # 2 x (wheel + slick + upright + smaller brake)
 roll_stiffness_nmprad: 250000.0        # ~0.8 deg/g roll gradient: stiff racing springs and bars
-roll_stiffness_front_fraction: 0.400   # [CAL] inside its prior 0.35-0.60 (pipeline/calibrate.py): a stiff rear
+roll_stiffness_front_fraction: 0.414   # [CAL] inside its prior 0.35-0.60 (pipeline/calibrate.py): a stiff rear
 roll_damping_nmsprad: 11000.0          # ~0.5 of critical for this roll stiffness and inertia
 roll_centre_height_front_m: 0.05       # lowered MacPherson strut: roll centre near the ground
 roll_centre_height_rear_m: 0.10        # MacPherson rear [S2000], slightly higher than the front

@@ -19,11 +19,11 @@ import pytest
 from pipeline.build import compose_inputs
 
 #: (diff, speed) -> (manoeuvre time s, peak lateral acceleration m/s^2) of the defaults
-CORNER = {("open", 27.5): (7.2522, 15.427), ("locked", 27.5): (7.2219, 15.777),
-          ("vcp", 27.5): (7.2219, 15.611), ("open", 15.0): (13.2356, 4.519),
-          ("open", 28.0): (7.1764, 15.618), ("locked", 28.0): (7.0929, 16.076)}
+CORNER = {("open", 27.5): (7.2424, 15.221), ("locked", 27.5): (7.2210, 15.349),
+          ("vcp", 27.5): (7.2209, 15.237), ("open", 15.0): (13.2356, 4.513),
+          ("open", 28.0): (7.1561, 15.519), ("locked", 28.0): (7.0938, 15.804)}
 #: diff -> skid pan lateral acceleration limit (m/s^2) of the defaults
-SKIDPAN = {"open": 14.710, "locked": 15.928}
+SKIDPAN = {"open": 14.781, "locked": 16.132}
 
 
 @pytest.mark.parametrize("diff", sorted(SKIDPAN))
@@ -51,9 +51,11 @@ def test_corner_results_of_the_defaults(diff, speed):
     (("diff=locked", "manoeuvre=skidpan"), False)])
 def test_throttle_saturation_bites_where_the_paper_says(overrides, bites):
     """[PAPER] Sec. 4: the slip saturation cuts the open car's throttle in the 27.5 and 28 m/s
-    corner and on the skid pan well before its limit (0.9 m/s^2 before the limit it
-    sustains); the locking differentials do not need it below their limit (the locked car's
-    nearly unloaded inner front spins only at the skid pan's limit, within 0.1 m/s^2 of it)."""
+    corner (by more than 1 % of it: at 27.5 m/s at most 4 %, through a fifth of the run) and
+    on the skid pan well before its limit (0.9 m/s^2 before the limit it sustains); the
+    locking differentials do not need it below their limit (no cut at all in the corner; the
+    locked car's nearly unloaded inner front spins only at the skid pan's limit, within
+    0.1 m/s^2 of it)."""
     run = compose_inputs(*overrides).simulate()
     cut = run.channels["throttle_cut"]
     if "manoeuvre=skidpan" in overrides:
@@ -63,4 +65,4 @@ def test_throttle_saturation_bites_where_the_paper_says(overrides, bites):
         assert (first < limit - 0.5) == bites
         assert bites or first >= limit - 0.1
     else:
-        assert (cut.max() > 0.1) == bites
+        assert (cut.max() > 0.01) == bites
