@@ -785,10 +785,10 @@ def steady_roll_angle_or_nan(c: VehicleConstants, state: np.ndarray,
     for _ in range(60):  # widen until the suspension holds the body (or two wheels)
         hi *= 2.0
         f, lifted = _roll_excess_nm(c, work, loads, hi)
+        if (f > 0.0) == (linear_rad > 0.0):
+            break  # held: the balance is in [lo, hi], on three wheels or four
         if lifted == 2:
             return math.nan
-        if (f > 0.0) == (linear_rad > 0.0):
-            break
     for _ in range(200):
         mid = 0.5 * (lo + hi)
         if not min(lo, hi) < mid < max(lo, hi):
@@ -797,7 +797,8 @@ def steady_roll_angle_or_nan(c: VehicleConstants, state: np.ndarray,
             hi = mid
         else:
             lo = mid
-    return 0.5 * (lo + hi)
+    phi = 0.5 * (lo + hi)
+    return math.nan if _roll_excess_nm(c, work, loads, phi)[1] == 2 else phi
 
 
 def _newton(balance, mode: int, x: np.ndarray) -> np.ndarray:

@@ -72,7 +72,7 @@ def cases() -> list[Case]:
     found += [Case(f"liftoff {d} {a:g} {g}", "liftoff", (
         "manoeuvre=liftoff", f"diff={d}", f"manoeuvre.initial_lateral_acceleration_mps2={a}",
         f"manoeuvre.gear_above_rule={g}"))
-        for d, a, g in itertools.product(ALL_DIFFS, range(4, 14), (0, 1))]
+        for d, a, g in itertools.product(ALL_DIFFS, range(4, 15), (0, 1))]
     for kind in ("split_mu", "steady_circle"):
         found += [Case(f"{kind} {d}", kind, (f"manoeuvre={kind}", f"diff={d}"))
                   for d in ALL_DIFFS]

@@ -218,6 +218,12 @@ MUTATIONS = [
              "carried = suspension_moment_nm"),
     Mutation("steady roll start", "steady states (start)", VE,
              "roll_stiffness - ms_hs * GRAVITY_MPS2))", "roll_stiffness))"),
+    Mutation("steady roll on two wheels at the angle it widens to", "steady states (start)", VE,
+             "        if (f > 0.0) == (linear_rad > 0.0):\n"
+             "            break  # held: the balance is in [lo, hi], on three wheels or four\n"
+             "        if lifted == 2:\n            return math.nan\n",
+             "        if lifted == 2:\n            return math.nan\n"
+             "        if (f > 0.0) == (linear_rad > 0.0):\n            break\n"),
     Mutation("two wheels go on", "load transfer with a lifted wheel", S,
              "if aux[A_AXLES_LIFTED] >= 2.0:", "if aux[A_AXLES_LIFTED] >= 3.0:"),
     # driver

@@ -351,7 +351,7 @@ def test_experiment_presets_compose_their_sweeps():
                                     "manoeuvre.speed_mps": "15.0,27.5,28.0"}),
                         ("skidpan", {"diff": "open,locked,plate,vc,vcp"}),
                         ("liftoff", {"diff": seven, "manoeuvre.initial_lateral_acceleration_mps2":
-                                     "range(4.0,14.0,1.0)", "manoeuvre.gear_above_rule": "0,1"}),
+                                     "range(4.0,15.0,1.0)", "manoeuvre.gear_above_rule": "0,1"}),
                         ("split_mu", {"diff": seven}), ("steady_circle", {"diff": seven})):
         from hydra import compose, initialize_config_dir
         from hydra.core.global_hydra import GlobalHydra

@@ -32,26 +32,28 @@ def flat(lateral, drive, brake, top=60.0):
                        np.full((2, len(sp.LATERAL_FRACTIONS)), brake))
 
 
-def test_the_lateral_limit_is_where_the_tyres_or_the_wheels_contact_run_out(car_and_tyre):
-    """Just below the limit the car turns steadily, just above it cannot. On a dry road this
-    car reaches its wheels' limit first (above it the car model has no steady state on four
-    wheels); on a road of half the grip, its tyres': there an axle carries exactly its share
-    of m a_y at the limit."""
+def test_the_lateral_limit_is_where_an_axles_tyres_run_out(car_and_tyre):
+    """Just below the limit the car turns steadily, just above it cannot. On a dry road and on
+    one of half the grip the tyres set it: an axle carries exactly its share of m a_y there. On
+    the dry road the car is then on three wheels, the inner rear in the air and the inner front
+    still carrying load: the wheels' own limit (two wheels) lies beyond the tyres'."""
     car, tyre = car_and_tyre
     wet = car._replace(road_friction_scale=(0.5, 0.5, 0.5, 0.5))
     front_share = car.cg_to_rear_m / car.wheelbase_m
     for speed in (15.0, 45.0):
+        for road in (car, wet):
+            limit = sp.lateral_limit_mps2(road, tyre, speed)
+            assert sp.turn_holds(road, tyre, speed, limit)
+            assert not sp.turn_holds(road, tyre, speed, limit + 1e-6)
+            loads = sp.steady_wheel_loads_n(road, speed, 0.0, limit)
+            _, side = sp.peak_forces_n(tyre, road, loads)
+            spare = min(side[0] + side[1] - road.mass_kg * limit * front_share,
+                        side[2] + side[3] - road.mass_kg * limit * (1.0 - front_share))
+            assert 0.0 <= spare < 1e-6 * road.mass_kg * limit
         limit = sp.lateral_limit_mps2(car, tyre, speed)
         assert 12.0 < limit < 18.0  # a racing slick's 1.2-1.8 g
-        assert sp.turn_holds(car, tyre, speed, limit)
-        assert not sp.turn_holds(car, tyre, speed, limit + 1e-6)
-        with pytest.raises(ValueError, match="two wheels"):
-            sp.steady_wheel_loads_n(car, speed, 0.0, limit + 1e-6)
-        limit = sp.lateral_limit_mps2(wet, tyre, speed)
-        _, side = sp.peak_forces_n(tyre, wet, sp.steady_wheel_loads_n(wet, speed, 0.0, limit))
-        spare = min(side[0] + side[1] - wet.mass_kg * limit * front_share,
-                    side[2] + side[3] - wet.mass_kg * limit * (1.0 - front_share))
-        assert 0.0 <= spare < 1e-6 * wet.mass_kg * limit
+        loads = sp.steady_wheel_loads_n(car, speed, 0.0, limit)
+        assert loads[2] == 0.0 and loads[0] > 0.0  # left turn: RL in the air, FL on the road
 
 
 def test_drive_is_the_engines_or_the_front_tyres_grip(car_and_tyre):

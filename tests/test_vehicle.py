@@ -426,6 +426,26 @@ def test_the_steady_roll_angle_balances_the_suspension_once_the_inner_rear_lifts
             assert loads[2] == 0.0  # the inner (left, a_y > 0 turns left) rear is in the air
 
 
+def test_the_steady_roll_angle_is_found_on_three_wheels_short_of_the_fronts_lift():
+    """At 16 m/s^2 the body rolled to twice its linear angle would stand on two wheels, yet it
+    balances before that, on three: the inner rear in the air, the inner front still carrying
+    load (the search widens past the balance; it must not take the car for one on two wheels)."""
+    c = constants()
+    ms_hs = c.sprung_mass_kg * c.sprung_height_above_axis_m
+    state = np.zeros(N_STATE)
+    state[VX], state[AYF] = 25.0, 16.0
+    linear = ms_hs * 16.0 / (c.roll_stiffness_front_nmprad + c.roll_stiffness_rear_nmprad
+                             - ms_hs * GRAVITY_MPS2)
+    loads = np.empty(4)
+    state[PHI] = 2.0 * linear
+    assert wheel_loads_n(c, state, loads)[1] == 2  # both inner wheels up at twice the angle
+    phi = steady_roll_angle_rad(c, state, linear)
+    state[PHI] = phi
+    moment, lifted = wheel_loads_n(c, state, loads)
+    assert lifted == 1 and loads[2] == 0.0 and loads[0] > 0.0 and linear < phi < 2.0 * linear
+    assert moment == pytest.approx(ms_hs * (16.0 + GRAVITY_MPS2 * phi), rel=1e-9)
+
+
 def test_a_car_on_two_wheels_is_a_failed_run():
     """Both axles' inner wheels off the ground: the run ends as a failed row with that reason
     (a car with its CG raised to 1.2 m rolls over on the skid pan before it slides)."""
