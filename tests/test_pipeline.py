@@ -145,6 +145,19 @@ def test_rerun_hits_the_cache_and_force_recomputes(sweep):
     assert not list(tmp.rglob("*.tmp"))
 
 
+def test_a_smaller_sweep_into_a_used_folder_summarises_its_own_jobs(sweep):
+    """A sweep of fewer jobs into the folder of an earlier, larger one: its summary holds its
+    own jobs alone, not the earlier sweep's higher-numbered job folders left beside them."""
+    tmp, _ = sweep
+    folder = tmp / "smaller"
+    run(["-m", "diff=open,vcp", "manoeuvre.speed_mps=15", *TEST_CAR,
+         f"hydra.sweep.dir={folder}"], tmp)
+    run(["-m", "diff=vcp", "manoeuvre.speed_mps=15", *TEST_CAR, f"hydra.sweep.dir={folder}"],
+        tmp)
+    assert (folder / "1" / "summary.parquet").is_file()  # the earlier sweep's job is left
+    assert [(r["job"], r["diff"]) for r in summary(folder)] == [(0, "vcp")]
+
+
 @pytest.mark.parametrize("damage", ["truncate", "alter"])
 def test_corrupt_stored_run_is_set_aside_and_recomputed(tmp_path, damage):
     """A stored file that fails its checksum is not a cache hit: the run is moved aside and

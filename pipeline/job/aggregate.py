@@ -16,9 +16,12 @@ from pipeline.job.arrow import array_from_list
 from pipeline.job.storage import SUMMARY
 
 
-def job_dirs(sweep_dir: Path) -> list[Path]:
-    """The sweep's job directories in job-number order."""
-    dirs = [p for p in sweep_dir.iterdir() if p.is_dir() and p.name.isdigit()]
+def job_dirs(sweep_dir: Path, jobs: int | None = None) -> list[Path]:
+    """The sweep's job directories in job-number order; with ``jobs``, those of its jobs
+    0 .. jobs - 1 alone (higher-numbered folders are an earlier, larger sweep's into the same
+    folder)."""
+    dirs = [p for p in sweep_dir.iterdir() if p.is_dir() and p.name.isdigit()
+            and (jobs is None or int(p.name) < jobs)]
     return sorted(dirs, key=lambda p: int(p.name))
 
 
@@ -33,10 +36,11 @@ def _in_sweep(folders: list[str], table: pa.Table) -> pa.Table:
                             array_from_list(paths).cast(pa.string()))
 
 
-def collect(sweep_dir: Path) -> pa.Table:
-    """Every job's summary row (jobs without one, e.g. killed, are absent), its time series
-    path relative to the sweep folder."""
-    dirs = [d for d in job_dirs(sweep_dir) if (d / SUMMARY).is_file()]
+def collect(sweep_dir: Path, jobs: int | None = None) -> pa.Table:
+    """Every job's summary row (jobs without one, e.g. killed, are absent; with ``jobs``, of
+    the sweep's first ``jobs`` alone: :func:`job_dirs`), its time series path relative to the
+    sweep folder."""
+    dirs = [d for d in job_dirs(sweep_dir, jobs) if (d / SUMMARY).is_file()]
     if not dirs:
         raise storage.StoreError(f"{sweep_dir}: no job summaries")
     tables = [storage.read_table(d / SUMMARY).replace_schema_metadata(None) for d in dirs]
@@ -45,8 +49,8 @@ def collect(sweep_dir: Path) -> pa.Table:
     return table.sort_by("job")
 
 
-def write_sweep_summary(sweep_dir: Path) -> pa.Table:
-    table = collect(sweep_dir)
+def write_sweep_summary(sweep_dir: Path, jobs: int | None = None) -> pa.Table:
+    table = collect(sweep_dir, jobs)
     storage.write_table(table, sweep_dir / SUMMARY)
     return table
 

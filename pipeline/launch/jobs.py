@@ -183,11 +183,12 @@ class SweepSummary(Callback):
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
+        jobs = count_jobs(config)
         rows = []
-        if any((d / SUMMARY).is_file() for d in aggregate.job_dirs(sweep_dir)):  # else lost
-            rows = aggregate.write_sweep_summary(sweep_dir).to_pylist()
+        if any((d / SUMMARY).is_file() for d in aggregate.job_dirs(sweep_dir, jobs)):  # else lost
+            rows = aggregate.write_sweep_summary(sweep_dir, jobs).to_pylist()
         failed = failed_jobs(rows)
-        missing = sorted(set(range(count_jobs(config))) - {r["job"] for r in rows})
+        missing = sorted(set(range(jobs)) - {r["job"] for r in rows})
         log.info("sweep summary: %s (%d jobs, %d failed)", sweep_dir / SUMMARY, len(rows),
                  len(failed))
         if failed:
