@@ -2,9 +2,10 @@
 (see docs/benchmarks.md).
 
 1. single run: the 27.5 m/s corner with the VCP differential, median of 7 after a warm-up
-   (also with the driver's course sideslip model, an option; with ``--against``, also in
-   another checkout of the project, the two interleaved); and a flying lap of Brands Hatch
-   (VCP), median of 7 after the run that computes the car's envelope;
+   (also with the driver's course on the car's own sideslip, the cost of its steady-state
+   sideslip model; with ``--against``, also in another checkout of the project, the two
+   interleaved); and a flying lap of Brands Hatch (VCP), median of 7 after the run that
+   computes the car's envelope;
 2. whole process: ``python run.py`` for that run, cold, split into import, composition,
    simulation and storage;
 3. sweeps: the paper study (``make run``: characteristics, table1 and skidpan at once, then

@@ -15,11 +15,22 @@ from pipeline.job import storage
 from pipeline.job.arrow import array_from_list
 from pipeline.job.storage import SUMMARY
 
+#: The file in a sweep folder that holds the job count of the sweep that last started there.
+JOBS_TOTAL = ".jobs_total"
 
-def job_dirs(sweep_dir: Path, jobs: int | None = None) -> list[Path]:
-    """The sweep's job directories in job-number order; with ``jobs``, those of its jobs
-    0 .. jobs - 1 alone (higher-numbered folders are an earlier, larger sweep's into the same
-    folder)."""
+
+def sweep_jobs(sweep_dir: Path) -> int | None:
+    """The job count of the sweep that last started in ``sweep_dir`` (None: not recorded)."""
+    path = sweep_dir / JOBS_TOTAL
+    text = path.read_text().strip() if path.is_file() else ""
+    return int(text) if text.isdigit() else None
+
+
+def job_dirs(sweep_dir: Path) -> list[Path]:
+    """The sweep's job directories in job-number order: those of the jobs 0 .. n - 1 of the
+    sweep that last started there (:func:`sweep_jobs`; higher-numbered folders are an earlier,
+    larger sweep's into the same folder), or every one where the count is not recorded."""
+    jobs = sweep_jobs(sweep_dir)
     dirs = [p for p in sweep_dir.iterdir() if p.is_dir() and p.name.isdigit()
             and (jobs is None or int(p.name) < jobs)]
     return sorted(dirs, key=lambda p: int(p.name))
@@ -36,11 +47,10 @@ def _in_sweep(folders: list[str], table: pa.Table) -> pa.Table:
                             array_from_list(paths).cast(pa.string()))
 
 
-def collect(sweep_dir: Path, jobs: int | None = None) -> pa.Table:
-    """Every job's summary row (jobs without one, e.g. killed, are absent; with ``jobs``, of
-    the sweep's first ``jobs`` alone: :func:`job_dirs`), its time series path relative to the
-    sweep folder."""
-    dirs = [d for d in job_dirs(sweep_dir, jobs) if (d / SUMMARY).is_file()]
+def collect(sweep_dir: Path) -> pa.Table:
+    """Every job's summary row (jobs without one, e.g. killed, are absent; the sweep's own jobs
+    alone: :func:`job_dirs`), its time series path relative to the sweep folder."""
+    dirs = [d for d in job_dirs(sweep_dir) if (d / SUMMARY).is_file()]
     if not dirs:
         raise storage.StoreError(f"{sweep_dir}: no job summaries")
     tables = [storage.read_table(d / SUMMARY).replace_schema_metadata(None) for d in dirs]
@@ -49,8 +59,8 @@ def collect(sweep_dir: Path, jobs: int | None = None) -> pa.Table:
     return table.sort_by("job")
 
 
-def write_sweep_summary(sweep_dir: Path, jobs: int | None = None) -> pa.Table:
-    table = collect(sweep_dir, jobs)
+def write_sweep_summary(sweep_dir: Path) -> pa.Table:
+    table = collect(sweep_dir)
     storage.write_table(table, sweep_dir / SUMMARY)
     return table
 

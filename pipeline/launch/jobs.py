@@ -34,7 +34,6 @@ from pipeline.launch.launcher import task_plain
 from pipeline.launch.sweeper import parse_override
 
 log = logging.getLogger("lsd_study")
-JOBS_TOTAL = ".jobs_total"
 def swept_overrides(cfg: DictConfig, task_overrides: list[str]) -> dict[str, Any]:
     """The job's physics overrides, each with its value as composed (typed by the schema).
 
@@ -121,9 +120,8 @@ def _progress_line(row: dict[str, Any], overrides: dict[str, Any], sweep_dir: Pa
                    wall_s: float) -> str:
     jobs = ""  # a single run is job 0; a sweep's jobs are numbered from 0, as its folders
     if sweep_dir is not None:
-        total = (sweep_dir / JOBS_TOTAL).read_text().strip() \
-            if (sweep_dir / JOBS_TOTAL).is_file() else ""
-        jobs = f" (jobs 0-{int(total) - 1})" if total.isdigit() else " (jobs 0-?)"
+        total = aggregate.sweep_jobs(sweep_dir)
+        jobs = f" (jobs 0-{total - 1})" if total is not None else " (jobs 0-?)"
     swept = " ".join(f"{k}={v}" for k, v in overrides.items())
     if row["status"] == Status.OK:
         if not math.isnan(row["manoeuvre_time_s"]):
@@ -178,17 +176,16 @@ class SweepSummary(Callback):
         cli.refuse_bad_slurm_launch(config)
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
         sweep_dir.mkdir(parents=True, exist_ok=True)
-        storage.write_atomic(sweep_dir / JOBS_TOTAL,
+        storage.write_atomic(sweep_dir / aggregate.JOBS_TOTAL,
                              lambda tmp: Path(tmp).write_text(f"{count_jobs(config)}\n"))
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(to_absolute_path(config.hydra.sweep.dir))
-        jobs = count_jobs(config)
         rows = []
-        if any((d / SUMMARY).is_file() for d in aggregate.job_dirs(sweep_dir, jobs)):  # else lost
-            rows = aggregate.write_sweep_summary(sweep_dir, jobs).to_pylist()
+        if any((d / SUMMARY).is_file() for d in aggregate.job_dirs(sweep_dir)):  # else lost
+            rows = aggregate.write_sweep_summary(sweep_dir).to_pylist()
         failed = failed_jobs(rows)
-        missing = sorted(set(range(jobs)) - {r["job"] for r in rows})
+        missing = sorted(set(range(count_jobs(config))) - {r["job"] for r in rows})
         log.info("sweep summary: %s (%d jobs, %d failed)", sweep_dir / SUMMARY, len(rows),
                  len(failed))
         if failed:
